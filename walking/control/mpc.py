@@ -1,0 +1,237 @@
+"""The walking MPC of Sect. 6: condensed QP over eqs. (7)-(12), one per plane.
+
+The decision vector of a plane is ``x = [s, z]``: the slack ``s >= 0`` of the soft
+ZMP constraint (eq. 10 with ``eps = s``) and the ``N_c`` jerk moves ``z``. The
+Hessian and the constraint matrix depend only on the model and the settings, so
+they are built once; each cycle only the linear term (from the estimated state and
+the references) and the row bounds (the time-varying support polygon and landing
+box) change.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from walking.control.condensed import condense
+from walking.control.qp import INFINITY, make_backend
+from walking.exceptions import SolverError, StateError
+from walking.models.linear_model import LinearModel
+
+
+@dataclass(frozen=True)
+class MpcWeights:
+    """The six gains of eq. (9): alpha_1..3 on the outputs, alpha_4..6 on the jerks.
+
+    The LIPM's single jerk takes the torso's weight.
+    """
+
+    zmp: float = 20.0  # alpha_1 [1/m^2]
+    stance: float = 20.0  # alpha_2 [1/m^2]
+    swing: float = 20.0  # alpha_3 [1/m^2]
+    stance_jerk: float = 0.1  # alpha_4 [s^6/m^2]
+    torso_jerk: float = 0.1  # alpha_5 [s^6/m^2]
+    swing_jerk: float = 0.1  # alpha_6 [s^6/m^2]
+
+    def output_weight(self, name: str) -> float:
+        """Weight of a model output by name ("zmp", "stance", "swing")."""
+        return float(getattr(self, name))
+
+    def jerk_weight(self, mass_name: str) -> float:
+        """Weight of a mass's jerk by mass name ("stance", "torso", "swing", "com")."""
+        return float(getattr(self, "torso_jerk" if mass_name == "com" else f"{mass_name}_jerk"))
+
+
+@dataclass(frozen=True)
+class MpcSettings:
+    """Horizon, weights, softness and solver of the walking MPC (Table 1 defaults).
+
+    Attributes:
+        horizon: N_p, predicted samples.
+        control_moves: N_c, free jerk moves spread over the horizon.
+        weights: The gains of eq. (9).
+        soft_zmp: Whether the ZMP constraint has a slack (eq. 10, ``eps >= 0``).
+        slack_weight: Quadratic penalty on the slack in the QP objective [1/m^2].
+        slack_linear_weight: Linear penalty on the slack [1/m]; large enough that
+            the slack is zero whenever the hard problem is feasible.
+        solver: Name of the QP solver (``walking.control.qp.available_solvers``).
+    """
+
+    horizon: int = 80
+    control_moves: int = 20
+    weights: MpcWeights = field(default_factory=MpcWeights)
+    soft_zmp: bool = True
+    slack_weight: float = 1e6
+    slack_linear_weight: float = 1e4
+    solver: str = "daqp"
+
+
+@dataclass(frozen=True)
+class PlaneReferences:
+    """References and time-varying bounds of one plane over the horizon.
+
+    Attributes:
+        outputs: Reference of each model output, of shape (N_p, p) [m], columns in
+            the model's ``output_names`` order.
+        zmp_lower: Lower ZMP bound per sample, of shape (N_p,) [m] (eq. 12).
+        zmp_upper: Upper ZMP bound per sample, of shape (N_p,) [m].
+        swing_lower: Lower bound on the swing-leg output per sample, of shape
+            (N_p,) [m], ``-inf`` where it does not apply (eq. 11).
+        swing_upper: Upper bound on the swing-leg output, likewise.
+    """
+
+    outputs: np.ndarray
+    zmp_lower: np.ndarray
+    zmp_upper: np.ndarray
+    swing_lower: np.ndarray
+    swing_upper: np.ndarray
+
+
+@dataclass(frozen=True)
+class MpcSolution:
+    """The interpreted solution of one plane's QP.
+
+    Attributes:
+        jerks: The N_c jerk moves, of shape (N_c, m) [m/s^3].
+        first_input: The move applied now, of shape (m,) [m/s^3].
+        predicted_outputs: Outputs over the horizon, of shape (N_p, p) [m].
+        predicted_states: States over the horizon, of shape (N_p, n).
+        slack: The ZMP constraint's slack [m] (0 for hard constraints).
+        found: Whether the solver reported an optimal solution.
+        iterations: Solver iterations (-1 when unknown).
+        solve_time_s: Wall time of building the vectors and solving [s].
+    """
+
+    jerks: np.ndarray
+    first_input: np.ndarray
+    predicted_outputs: np.ndarray
+    predicted_states: np.ndarray
+    slack: float
+    found: bool
+    iterations: int
+    solve_time_s: float
+
+
+class WalkingMpc:
+    """Condensed MPC of a jerk-driven linear model, both planes, one QP each."""
+
+    def __init__(self, model: LinearModel, dt: float, settings: MpcSettings):
+        """Condense the model and set up one persistent QP per plane.
+
+        Args:
+            model: The three-mass model or the LIPM.
+            dt: Control period T_s [s].
+            settings: Horizon, weights, softness, solver.
+        """
+        self.model = model
+        self.settings = settings
+        self.discrete = model.discretize(dt)
+        s = settings
+        self.prediction = pred = condense(self.discrete, s.horizon, s.control_moves)
+        p, m = len(model.output_names), model.input_dim
+        self._p = p
+        self._zmp = model.output_names.index("zmp")
+        self._swing = (
+            model.output_names.index("swing") if "swing" in model.output_names else None
+        )
+        w_y = np.tile([s.weights.output_weight(o) for o in model.output_names], s.horizon)
+        block_len = np.bincount(pred.blocks, minlength=s.control_moves)
+        w_u = np.kron(block_len, [s.weights.jerk_weight(n) for n in model.mass_names])
+        Theta_w = pred.Theta.T * w_y  # (N_c m, N_p p)
+        H_z = Theta_w @ pred.Theta + np.diag(w_u)
+        self._F_x = Theta_w @ pred.Psi  # f = F_x x0 - F_r r
+        self._F_r = Theta_w
+        self._unconstrained_gain = np.linalg.solve(H_z, Theta_w)  # z* = -K (Psi x0 - r)
+
+        n_slack = 1 if s.soft_zmp else 0
+        n_z = s.control_moves * m
+        Theta_zmp = pred.Theta[pred.output_rows(self._zmp, p)]  # (N_p, N_c m)
+        rows = []
+        if s.soft_zmp:
+            ones = np.ones((s.horizon, 1))
+            rows += [np.hstack([-ones, Theta_zmp]), np.hstack([ones, Theta_zmp])]
+        else:
+            rows += [Theta_zmp]
+        if self._swing is not None:
+            Theta_swing = pred.Theta[pred.output_rows(self._swing, p)]
+            rows.append(np.hstack([np.zeros((s.horizon, n_slack)), Theta_swing]))
+        A = np.vstack(rows)
+        H = np.zeros((n_slack + n_z, n_slack + n_z))
+        H[n_slack:, n_slack:] = H_z
+        self._f_slack = np.array([s.slack_linear_weight] * n_slack)
+        if s.soft_zmp:
+            H[0, 0] = s.slack_weight
+        var_lower = np.array([0.0] * n_slack)
+        var_upper = np.array([INFINITY] * n_slack)
+        self._n_slack = n_slack
+        self._backends = [
+            make_backend(s.solver, H, A, var_lower, var_upper) for _ in range(2)
+        ]
+
+    def _check_state(self, x0: np.ndarray) -> np.ndarray:
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (self.model.state_dim,) or not np.all(np.isfinite(x0)):
+            raise StateError(
+                f"state must be finite of shape ({self.model.state_dim},), "
+                f"got shape {x0.shape}"
+            )
+        return x0
+
+    def unconstrained(self, x0: np.ndarray, references: PlaneReferences) -> np.ndarray:
+        """The closed-form minimiser without constraints: the jerk moves (N_c, m)."""
+        x0 = self._check_state(x0)
+        error = self.prediction.Psi @ x0 - references.outputs.ravel()
+        return -(self._unconstrained_gain @ error).reshape(-1, self.model.input_dim)
+
+    def solve(self, plane: int, x0: np.ndarray, references: PlaneReferences) -> MpcSolution:
+        """Solve one plane's QP from its estimated state.
+
+        Args:
+            plane: 0 for sagittal (x), 1 for frontal (y).
+            x0: Estimated state, of shape (n,).
+            references: References and bounds over the horizon.
+
+        Raises:
+            StateError: If ``x0`` has the wrong shape or is not finite.
+            SolverError: If the solver reports no solution.
+        """
+        start = time.perf_counter()
+        x0 = self._check_state(x0)
+        pred, p = self.prediction, self._p
+        f = np.concatenate(
+            [self._f_slack, self._F_x @ x0 - self._F_r @ references.outputs.ravel()]
+        )
+        free = pred.Psi @ x0  # (N_p p,)
+        zmp_free = free[self._zmp :: p]
+        lower, upper = references.zmp_lower - zmp_free, references.zmp_upper - zmp_free
+        if self._n_slack:
+            big = np.full_like(lower, INFINITY)
+            row_lower = [-big, lower]
+            row_upper = [upper, big]
+        else:
+            row_lower, row_upper = [lower], [upper]
+        if self._swing is not None:
+            swing_free = free[self._swing :: p]
+            row_lower.append(references.swing_lower - swing_free)
+            row_upper.append(references.swing_upper - swing_free)
+        result = self._backends[plane].solve(
+            f, np.concatenate(row_lower), np.concatenate(row_upper)
+        )
+        if not result.found:
+            raise SolverError(
+                f"{self._backends[plane].name} found no solution for plane {plane}"
+            )
+        z = result.x[self._n_slack :]
+        outputs = (free + pred.Theta @ z).reshape(-1, p)
+        states = (pred.Phi @ x0 + pred.Gamma @ z).reshape(-1, self.model.state_dim)
+        jerks = z.reshape(-1, self.model.input_dim)
+        return MpcSolution(
+            jerks=jerks,
+            first_input=jerks[0].copy(),
+            predicted_outputs=outputs,
+            predicted_states=states,
+            slack=float(result.x[0]) if self._n_slack else 0.0,
+            found=True,
+            iterations=result.iterations,
+            solve_time_s=time.perf_counter() - start,
+        )

@@ -1,0 +1,275 @@
+"""The gait plan: footsteps laid out in time, and the references sampled from it.
+
+Phases are laid out by running the state machine's own transition function ahead
+of time, so the plan and the online state machine can never disagree. From the
+phases come the references of Sect. 4.2-4.3 at any times:
+
+- ZMP, eq. (2): at the support foot centre in single support, moving linearly to
+  the next foot in double support (to the middle of the feet in the last one, and
+  from the middle onto the first support foot while initializing).
+- Hip, eq. (3): the analytic LIPM solution over each step (single + double
+  support), from the middle of the feet at lift-off to the middle at landing.
+- Feet: the stance foot fixed, the swing foot on a Bezier curve (swing height).
+- Leg masses, Sect. 4.3: each leg's mass midway between its foot and the hip. In
+  single support this is the paper's "midpoint of the ZMP and the hip" for the
+  stance leg (the ZMP reference is the foot centre); in double support the
+  paper's wording would drag the stance leg's mass along with the ZMP towards the
+  other foot, which no leg does, so the foot is used throughout.
+- ZMP bounds, eq. (12): the axis-aligned box inside the support foot shrunk by
+  ``zmp_scale``; in double support the box slides linearly from one foot's box to
+  the other's with the ZMP reference, so it always lies inside the true support
+  polygon (every point of it is a convex combination of points of the two feet).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from walking.exceptions import ModelDefinitionError
+from walking.planning.footsteps import Footstep, Side
+from walking.planning.hip_reference import lipm_hip_segment
+from walking.planning.support import convex_hull, foot_corners, inner_box
+from walking.planning.swing import swing_trajectory
+from walking.state_machine import PhaseTimings, WalkState, next_state
+
+#: Order of the feet in every per-side array: index 0 is the left foot.
+SIDES = (Side.LEFT, Side.RIGHT)
+
+
+def side_index(side: Side) -> int:
+    """Index of a foot in per-side arrays (0 left, 1 right)."""
+    return SIDES.index(side)
+
+
+@dataclass(frozen=True)
+class FootGeometry:
+    """Sole size and the ZMP margin of eq. (12).
+
+    Attributes:
+        length: Sole length [m] (Table 1: 0.1 m).
+        width: Sole width [m].
+        zmp_scale: Fraction of the sole the ZMP is kept in (the paper: 0.9).
+        swing_height: Peak height of the swing foot [m].
+    """
+
+    length: float = 0.1
+    width: float = 0.05
+    zmp_scale: float = 0.9
+    swing_height: float = 0.05
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One phase of the plan.
+
+    Attributes:
+        state: The state machine's state during the phase.
+        t_start: Start time [s].
+        duration: Duration [s] (``inf`` for the final IDLE).
+        step: Index of the step this phase belongs to (-1 before the first).
+        stance: The support foot (in IDLE, the foot that supports first or last).
+        other: The other foot at the start of the phase.
+        landing: Where the other foot lands (same as ``other`` unless swinging).
+        zmp_from: ZMP reference at the start, of shape (2,) [m].
+        zmp_to: ZMP reference at the end, of shape (2,) [m].
+        box_from: ZMP box at the start, of shape (2, 2) [m].
+        box_to: ZMP box at the end, of shape (2, 2) [m].
+    """
+
+    state: WalkState
+    t_start: float
+    duration: float
+    step: int
+    stance: Footstep
+    other: Footstep
+    landing: Footstep
+    zmp_from: np.ndarray
+    zmp_to: np.ndarray
+    box_from: np.ndarray
+    box_to: np.ndarray
+
+
+@dataclass(frozen=True)
+class GaitSample:
+    """The plan sampled at N times; per-side arrays are indexed by :data:`SIDES`.
+
+    Attributes:
+        times: Sample times, of shape (N,) [s].
+        state: WalkState value per sample, of shape (N,).
+        step: Step index per sample, of shape (N,).
+        stance_side: Index of the support foot per sample, of shape (N,).
+        zmp: ZMP reference, of shape (N, 2) [m].
+        zmp_lower: Lower corner of the ZMP box, of shape (N, 2) [m].
+        zmp_upper: Upper corner of the ZMP box, of shape (N, 2) [m].
+        hip: Hip reference, of shape (N, 2) [m].
+        feet: Foot positions (x, y, z), of shape (N, 2, 3) [m].
+        leg_masses: Leg-mass references, of shape (N, 2, 2) [m].
+    """
+
+    times: np.ndarray
+    state: np.ndarray
+    step: np.ndarray
+    stance_side: np.ndarray
+    zmp: np.ndarray
+    zmp_lower: np.ndarray
+    zmp_upper: np.ndarray
+    hip: np.ndarray
+    feet: np.ndarray
+    leg_masses: np.ndarray
+
+
+class GaitPlan:
+    """Footsteps in time: phases from the state machine, references on demand."""
+
+    def __init__(
+        self,
+        footsteps: list[Footstep],
+        timings: PhaseTimings,
+        foot: FootGeometry,
+        com_height: float,
+        t_start: float = 0.0,
+        g: float = 9.81,
+    ):
+        """Lay out the phases.
+
+        Args:
+            footsteps: Initial pair (support first), then the steps in order; see
+                :mod:`walking.planning.footsteps`.
+            timings: Phase durations.
+            foot: Sole geometry and ZMP margin.
+            com_height: Height of the LIPM behind the hip reference, l_h [m].
+            t_start: When the walking command arrives [s].
+            g: Gravity [m/s^2].
+        """
+        if len(footsteps) < 2:
+            raise ModelDefinitionError("a gait plan needs at least the initial pair of feet")
+        self.footsteps = list(footsteps)
+        self.timings, self.foot = timings, foot
+        self.omega = float(np.sqrt(g / com_height))
+        self.phases = self._lay_out(t_start)
+        self._starts = np.array([p.t_start for p in self.phases])
+
+    @property
+    def n_steps(self) -> int:
+        """Number of steps (footsteps after the initial pair)."""
+        return len(self.footsteps) - 2
+
+    @property
+    def end_time(self) -> float:
+        """When the robot stands still again [s]."""
+        return self.phases[-1].t_start
+
+    def _box(self, foot: Footstep) -> np.ndarray:
+        return inner_box(foot, self.foot.length, self.foot.width, self.foot.zmp_scale)
+
+    def _pair_box(self, a: Footstep, b: Footstep) -> np.ndarray:
+        boxes = np.stack([self._box(a), self._box(b)])
+        return np.array([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+
+    def _lay_out(self, t_start: float) -> list[Phase]:
+        f = self.footsteps
+        stance, other = f[0], f[1]
+        middle = 0.5 * (stance.position + other.position)
+        pair = self._pair_box(stance, other)
+        phases = [Phase(WalkState.IDLE, 0.0, t_start, -1, stance, other, other,
+                        middle, middle, pair, pair)]
+        state, t, step, remaining = WalkState.IDLE, t_start, -1, self.n_steps
+        while True:
+            state = next_state(state, np.inf, self.timings, True, remaining)
+            duration = self.timings.duration(state)
+            if state is WalkState.INITIALIZE:
+                phase = Phase(state, t, duration, -1, stance, other, other, middle,
+                              stance.position, pair, self._box(stance))
+            elif state is WalkState.SINGLE_SUPPORT:
+                step, remaining = step + 1, remaining - 1
+                if step > 0:  # the foot that just landed supports this step
+                    stance, other = landing, stance
+                landing = f[step + 2]
+                box = self._box(stance)
+                phase = Phase(state, t, duration, step, stance, other, landing,
+                              stance.position, stance.position, box, box)
+            elif state is WalkState.DOUBLE_SUPPORT:
+                last = remaining == 0
+                to = 0.5 * (stance.position + landing.position) if last else landing.position
+                box_to = self._pair_box(stance, landing) if last else self._box(landing)
+                phase = Phase(state, t, duration, step, stance, landing, landing,
+                              stance.position, to, self._box(stance), box_to)
+            else:  # back to IDLE after the last double support
+                middle = 0.5 * (stance.position + landing.position)
+                pair = self._pair_box(stance, landing)
+                phases.append(Phase(state, t, np.inf, step, stance, landing, landing,
+                                    middle, middle, pair, pair))
+                return phases
+            phases.append(phase)
+            t += duration
+
+    def phase_at(self, t: float) -> Phase:
+        """The phase in force at time ``t`` [s]."""
+        return self.phases[max(int(np.searchsorted(self._starts, t + 1e-9, "right")) - 1, 0)]
+
+    def support_polygon(self, t: float) -> np.ndarray:
+        """The true (unshrunk) support polygon at ``t``, of shape (k, 2) [m]."""
+        phase = self.phase_at(t)
+        feet = [phase.stance]
+        if phase.state is not WalkState.SINGLE_SUPPORT:
+            feet.append(phase.other)
+        corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
+        return convex_hull(np.vstack(corners))
+
+    def sample(self, times: np.ndarray) -> GaitSample:
+        """Sample every reference at the given times.
+
+        Args:
+            times: Sample times, of shape (N,) [s].
+        """
+        times = np.asarray(times, dtype=float)
+        N = times.size
+        out = {name: np.zeros(shape) for name, shape in (
+            ("state", N), ("step", N), ("stance_side", N), ("zmp", (N, 2)),
+            ("zmp_lower", (N, 2)), ("zmp_upper", (N, 2)), ("hip", (N, 2)),
+            ("feet", (N, 2, 3)))}
+        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
+        for k in np.unique(index):
+            phase, sel = self.phases[k], index == k
+            t = times[sel]
+            lam = np.clip((t - phase.t_start) / phase.duration, 0.0, 1.0)[:, None]
+            out["state"][sel] = phase.state
+            out["step"][sel] = phase.step
+            out["stance_side"][sel] = side_index(phase.stance.side)
+            out["zmp"][sel] = (1 - lam) * phase.zmp_from + lam * phase.zmp_to
+            box = (1 - lam[:, :, None]) * phase.box_from + lam[:, :, None] * phase.box_to
+            out["zmp_lower"][sel], out["zmp_upper"][sel] = box[:, 0], box[:, 1]
+            out["hip"][sel] = self._hip(phase, t)
+            stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
+            out["feet"][sel, stance, :2] = phase.stance.position
+            if phase.state is WalkState.SINGLE_SUPPORT:
+                out["feet"][sel, moving] = swing_trajectory(
+                    phase.other.position, phase.landing.position, self.foot.swing_height,
+                    lam[:, 0])
+            else:
+                out["feet"][sel, moving, :2] = phase.other.position
+        leg_masses = 0.5 * (out["feet"][:, :, :2] + out["hip"][:, None, :])
+        return GaitSample(times=times, leg_masses=leg_masses,
+                          **{k: (v.astype(int) if k in ("state", "step", "stance_side") else v)
+                             for k, v in out.items()})
+
+    def _hip(self, phase: Phase, t: np.ndarray) -> np.ndarray:
+        if phase.state not in (WalkState.SINGLE_SUPPORT, WalkState.DOUBLE_SUPPORT):
+            middle = 0.5 * (phase.stance.position + phase.other.position)
+            return np.broadcast_to(middle, (t.size, 2))
+        if phase.state is WalkState.SINGLE_SUPPORT:
+            t0, lift_off = phase.t_start, phase.other
+        else:
+            t0 = phase.t_start - self.timings.single_support_s
+            lift_off = self._lift_off(phase.step)
+        stance = phase.stance.position
+        return lipm_hip_segment(
+            t, t0, t0 + self.timings.step_s, stance,
+            0.5 * (stance + lift_off.position), 0.5 * (stance + phase.landing.position),
+            self.omega)
+
+    def _lift_off(self, step: int) -> Footstep:
+        """Where the swing foot of ``step`` lifted off."""
+        single = next(p for p in self.phases
+                      if p.step == step and p.state is WalkState.SINGLE_SUPPORT)
+        return single.other

@@ -1,0 +1,68 @@
+"""Support polygons: foot rectangles, their convex hull, and per-plane ZMP boxes."""
+
+import numpy as np
+
+from walking.planning.footsteps import Footstep
+
+
+def foot_corners(foot: Footstep, length: float, width: float, scale: float = 1.0) -> np.ndarray:
+    """Corners of a foot's sole, of shape (4, 2) [m], counter-clockwise.
+
+    Args:
+        foot: Footstep (centre and yaw of the sole).
+        length: Sole length along the foot's x axis [m].
+        width: Sole width [m].
+        scale: Shrink factor (the paper keeps the ZMP inside 0.9 of the foot).
+    """
+    a, b = 0.5 * scale * length, 0.5 * scale * width
+    local = np.array([[a, b], [-a, b], [-a, -b], [a, -b]])
+    c, s = np.cos(foot.yaw), np.sin(foot.yaw)
+    return local @ np.array([[c, s], [-s, c]]) + foot.position
+
+
+def inner_box(foot: Footstep, length: float, width: float, scale: float = 1.0) -> np.ndarray:
+    """The axis-aligned box inside a (rotated) foot, of shape (2, 2) [m].
+
+    Row 0 is the lower corner (x, y), row 1 the upper. The box keeps the foot's
+    aspect ratio and is the largest such box inside the rotated rectangle, so the
+    two per-plane ZMP constraints of eq. (12) never admit a point off the foot.
+    """
+    a, b = 0.5 * scale * length, 0.5 * scale * width
+    c, s = abs(np.cos(foot.yaw)), abs(np.sin(foot.yaw))
+    t = min(a / (a * c + b * s), b / (a * s + b * c))
+    half = np.array([t * a, t * b])
+    return np.array([foot.position - half, foot.position + half])
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> float:
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull of 2D points, of shape (k, 2), counter-clockwise (monotone chain)."""
+    pts = np.unique(np.asarray(points, dtype=float), axis=0)
+    if len(pts) <= 2:
+        return pts
+
+    def half(sequence: np.ndarray) -> list[np.ndarray]:
+        chain: list[np.ndarray] = []
+        for p in sequence:
+            while len(chain) >= 2 and _cross(chain[-1] - chain[-2], p - chain[-2]) <= 0:
+                chain.pop()
+            chain.append(p)
+        return chain
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def distance_outside(point: np.ndarray, hull: np.ndarray) -> float:
+    """Distance [m] from a point to a convex polygon (k, 2); 0 when inside."""
+    p = np.asarray(point, dtype=float)
+    edges = np.roll(hull, -1, axis=0) - hull
+    rel = p - hull
+    if np.all(edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0] >= 0):
+        return 0.0
+    t = np.clip(np.sum(rel * edges, axis=1) / np.sum(edges * edges, axis=1), 0.0, 1.0)
+    nearest = hull + t[:, None] * edges
+    return float(np.min(np.linalg.norm(p - nearest, axis=1)))

@@ -1,0 +1,56 @@
+"""Swing-foot reference as Bezier curves (Sect. 4.2).
+
+Horizontally the foot follows the cubic Bezier with control points
+``(start, start, end, end)``, which leaves and lands with zero velocity. The
+height is a C1 two-segment Bezier spline: a cubic with control points
+``(z0, z0, z_peak, z_peak)`` rising over the first half of the phase and one
+with ``(z_peak, z_peak, z1, z1)`` falling over the second, so the height starts
+at ``z0``, peaks at exactly ``z_peak = max(z0, z1) + height`` at ``s = 0.5``
+(never above it), ends at ``z1``, and has zero vertical velocity at lift-off,
+apex and landing.
+"""
+
+import numpy as np
+
+from walking.exceptions import ModelDefinitionError
+
+
+def _smoothstep(s: np.ndarray) -> np.ndarray:
+    """The cubic Bezier with control points (0, 0, 1, 1) at phase s in [0, 1]."""
+    return s * s * (3.0 - 2.0 * s)
+
+
+def _foot_point(point: np.ndarray, name: str) -> np.ndarray:
+    """A (2,) or (3,) foot position as a (3,) array, height 0 when not given."""
+    p = np.asarray(point, dtype=float)
+    if p.shape not in ((2,), (3,)):
+        raise ModelDefinitionError(f"{name} must have shape (2,) or (3,), got {p.shape}")
+    return p if p.shape == (3,) else np.append(p, 0.0)
+
+
+def swing_trajectory(start: np.ndarray, end: np.ndarray, height: float, s) -> np.ndarray:
+    """Swing-foot positions along a step.
+
+    Args:
+        start: Lift-off position of shape (2,) (x [m], y [m]; ground at 0 m) or
+            (3,) (x, y, z [m]).
+        end: Landing position, shape (2,) or (3,) as for ``start``.
+        height: Apex clearance [m] above the higher of the two ground heights.
+        s: Normalised swing phase, scalar or of shape (n,); clipped to [0, 1].
+
+    Returns:
+        Positions of shape (n, 3): x [m], y [m], z [m] (shape (3,) for a scalar s).
+
+    Raises:
+        ModelDefinitionError: A negative height or badly shaped end points.
+    """
+    if not height >= 0:
+        raise ModelDefinitionError(f"swing height must be non-negative, got {height}")
+    p0, p1 = _foot_point(start, "start"), _foot_point(end, "end")
+    phase = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
+    horizontal = p0[:2] + _smoothstep(phase)[..., None] * (p1[:2] - p0[:2])
+    peak = max(p0[2], p1[2]) + height
+    rising = p0[2] + _smoothstep(np.minimum(2.0 * phase, 1.0)) * (peak - p0[2])
+    falling = peak + _smoothstep(np.maximum(2.0 * phase - 1.0, 0.0)) * (p1[2] - peak)
+    z = np.where(phase <= 0.5, rising, falling)
+    return np.concatenate([horizontal, z[..., None]], axis=-1)

@@ -1,0 +1,1 @@
+"""Simulator backends: the paper's model plant and (later) the MuJoCo humanoid."""
