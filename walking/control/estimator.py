@@ -27,7 +27,7 @@ class EstimatorSettings:
     """
 
     measurement_std: float = 0.02
-    jerk_std: float = 50.0
+    jerk_std: float = 0.5
 
 
 class KalmanEstimator:

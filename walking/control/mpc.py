@@ -1,7 +1,9 @@
 """The walking MPC of Sect. 6: condensed QP over eqs. (7)-(12), one per plane.
 
-The decision vector of a plane is ``x = [s, z]``: the slack ``s >= 0`` of the soft
-ZMP constraint (eq. 10 with ``eps = s``) and the ``N_c`` jerk moves ``z``. The
+The decision vector of a plane is ``x = [s, z]``: one slack ``s_j >= 0`` per horizon
+sample for the soft ZMP constraint (eq. 10 with ``eps = s_j``) and the ``N_c`` jerk
+moves ``z``. A single slack shared by the whole horizon would let one unavoidable
+violation (right after a push) relax the support polygon everywhere else too. The
 Hessian and the constraint matrix depend only on the model and the settings, so
 they are built once; each cycle only the linear term (from the estimated state and
 the references) and the row bounds (the time-varying support polygon and landing
@@ -51,9 +53,9 @@ class MpcSettings:
         control_moves: N_c, free jerk moves spread over the horizon.
         weights: The gains of eq. (9).
         soft_zmp: Whether the ZMP constraint has a slack (eq. 10, ``eps >= 0``).
-        slack_weight: Quadratic penalty on the slack in the QP objective [1/m^2].
-        slack_linear_weight: Linear penalty on the slack [1/m]; large enough that
-            the slack is zero whenever the hard problem is feasible.
+        slack_weight: Quadratic penalty on each slack in the QP objective [1/m^2].
+        slack_linear_weight: Linear penalty on each slack [1/m]; large enough that
+            the slacks are zero whenever the hard problem is feasible.
         solver: Name of the QP solver (``walking.control.qp.available_solvers``).
     """
 
@@ -96,7 +98,8 @@ class MpcSolution:
         first_input: The move applied now, of shape (m,) [m/s^3].
         predicted_outputs: Outputs over the horizon, of shape (N_p, p) [m].
         predicted_states: States over the horizon, of shape (N_p, n).
-        slack: The ZMP constraint's slack [m] (0 for hard constraints).
+        slack: The largest ZMP-constraint slack over the horizon [m] (0 for hard
+            constraints).
         found: Whether the solver reported an optimal solution.
         iterations: Solver iterations (-1 when unknown).
         solve_time_s: Wall time of building the vectors and solving [s].
@@ -143,13 +146,13 @@ class WalkingMpc:
         self._F_r = Theta_w
         self._unconstrained_gain = np.linalg.solve(H_z, Theta_w)  # z* = -K (Psi x0 - r)
 
-        n_slack = 1 if s.soft_zmp else 0
+        n_slack = s.horizon if s.soft_zmp else 0
         n_z = s.control_moves * m
         Theta_zmp = pred.Theta[pred.output_rows(self._zmp, p)]  # (N_p, N_c m)
         rows = []
-        if s.soft_zmp:
-            ones = np.ones((s.horizon, 1))
-            rows += [np.hstack([-ones, Theta_zmp]), np.hstack([ones, Theta_zmp])]
+        if s.soft_zmp:  # upper: p - s_j <= ub_j; lower: p + s_j >= lb_j
+            eye = np.eye(s.horizon)
+            rows += [np.hstack([-eye, Theta_zmp]), np.hstack([eye, Theta_zmp])]
         else:
             rows += [Theta_zmp]
         if self._swing is not None:
@@ -158,11 +161,10 @@ class WalkingMpc:
         A = np.vstack(rows)
         H = np.zeros((n_slack + n_z, n_slack + n_z))
         H[n_slack:, n_slack:] = H_z
-        self._f_slack = np.array([s.slack_linear_weight] * n_slack)
-        if s.soft_zmp:
-            H[0, 0] = s.slack_weight
-        var_lower = np.array([0.0] * n_slack)
-        var_upper = np.array([INFINITY] * n_slack)
+        self._f_slack = np.full(n_slack, s.slack_linear_weight)
+        H[:n_slack, :n_slack] = s.slack_weight * np.eye(n_slack)
+        var_lower = np.zeros(n_slack)
+        var_upper = np.full(n_slack, INFINITY)
         self._n_slack = n_slack
         self._backends = [
             make_backend(s.solver, H, A, var_lower, var_upper) for _ in range(2)
@@ -230,7 +232,7 @@ class WalkingMpc:
             first_input=jerks[0].copy(),
             predicted_outputs=outputs,
             predicted_states=states,
-            slack=float(result.x[0]) if self._n_slack else 0.0,
+            slack=float(result.x[: self._n_slack].max(initial=0.0)),
             found=True,
             iterations=result.iterations,
             solve_time_s=time.perf_counter() - start,

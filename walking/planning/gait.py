@@ -216,6 +216,20 @@ class GaitPlan:
         corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
         return convex_hull(np.vstack(corners))
 
+    def reach_polygon(self, t: float) -> np.ndarray:
+        """Feet at ``t`` joined with the next footholds, of shape (k, 2) [m].
+
+        Where the capture point may go without a fall: the feet on the ground, the
+        foot about to land and the landing of the step after.
+        """
+        phase = self.phase_at(t)
+        feet = {phase.stance, phase.other, phase.landing}
+        later = [p for p in self.phases if p.t_start > phase.t_start
+                 and p.state is WalkState.SINGLE_SUPPORT][:1]
+        feet.update(p.landing for p in later)
+        corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
+        return convex_hull(np.vstack(corners))
+
     def sample(self, times: np.ndarray) -> GaitSample:
         """Sample every reference at the given times.
 

@@ -6,6 +6,7 @@ uses 1.1) before being rasterized, so that a path over free cells keeps some
 clearance. Obstacle heights are not modelled: the robot cannot step over them.
 """
 
+import copy
 import math
 
 import numpy as np
@@ -110,6 +111,22 @@ class OccupancyGrid:
         nearest = np.clip(center, self._lo, self._hi)
         distance = np.linalg.norm(nearest - center, axis=-1)
         self._occupied |= distance < self.inflation * radius - _TOL * self.cell_size
+
+    def dilated(self, clearance: float) -> "OccupancyGrid":
+        """A copy whose occupied cells grow by ``clearance`` [m] (configuration space).
+
+        A cell becomes occupied when its centre lies within ``clearance`` of an
+        occupied cell's square, so a body path planned on the copy keeps the feet,
+        which sit beside the path, off the obstacles.
+        """
+        grown = copy.copy(self)
+        centers = 0.5 * (self._lo + self._hi)  # (nx, ny, 2)
+        occupied = np.zeros_like(self._occupied)
+        for i, j in zip(*np.nonzero(self._occupied), strict=True):
+            gap = np.maximum(np.maximum(self._lo[i, j] - centers, centers - self._hi[i, j]), 0.0)
+            occupied |= np.linalg.norm(gap, axis=-1) < clearance
+        grown._occupied = occupied | self._occupied
+        return grown
 
     def contains(self, xy: np.ndarray) -> bool:
         """Whether a point of shape (2,) (x [m], y [m]) lies on the grid (edges included)."""

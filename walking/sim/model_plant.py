@@ -105,6 +105,7 @@ class ModelPlant:
         self._heights = np.array([m.z_stance, m.z_torso, m.z_swing])
         self._state = np.zeros((3, 3, 2))
         self._rng = np.random.default_rng(self.seed)
+        self._ticks = 0
 
     @property
     def masses(self) -> np.ndarray:
@@ -116,7 +117,7 @@ class ModelPlant:
         self._state = np.zeros((3, 3, 2))
         self._state[0] = positions
         self._rng = np.random.default_rng(self.seed)
-        self.time = 0.0
+        self.time, self._ticks = 0.0, 0
         return self._observe(np.zeros(2))
 
     def step(self, jerks: np.ndarray, duration: float) -> PlantObservation:
@@ -136,7 +137,8 @@ class ModelPlant:
                 v + h * acc + h**2 / 2 * jerks,
                 a + h * jerks,
             ])
-            self.time += h
+            self._ticks += 1
+            self.time = self._ticks * h
         return self._observe(self._force(self.time))
 
     def _force(self, t: float) -> np.ndarray:
@@ -161,18 +163,20 @@ class FallCriterion:
 
     A linear plant never falls by itself. It falls here when (a) outside push
     windows, its ZMP leaves the real support polygon by more than
-    ``zmp_margin_m`` (the robot would tip over a sole edge), or (b) its
-    whole-body COM strays more than ``com_error_m`` from the planned hip path
-    (the controller let the COM diverge to keep the ZMP in).
+    ``zmp_margin_m`` (the robot would tip over a sole edge), or (b) its capture
+    point (divergent component of motion, ``c + c' / omega``) leaves the support
+    polygon joined with the next two footholds by more than ``capture_margin_m``
+    (default 0.2 m, a short unplanned recovery step): no ZMP on the planned feet,
+    nor a small extra step, could stop the COM any more.
     """
 
     zmp_margin_m: float = 0.02
-    com_error_m: float = 0.25
+    capture_margin_m: float = 0.2
 
-    def reason(self, zmp_outside_m: float, com_error_m: float, pushed: bool) -> str | None:
+    def reason(self, zmp_outside_m: float, capture_outside_m: float, pushed: bool) -> str | None:
         """Why the plant has fallen, or None."""
         if not pushed and zmp_outside_m > self.zmp_margin_m:
             return f"ZMP {zmp_outside_m:.3f} m outside the support polygon"
-        if com_error_m > self.com_error_m:
-            return f"COM {com_error_m:.3f} m from the planned hip path"
+        if capture_outside_m > self.capture_margin_m:
+            return f"capture point {capture_outside_m:.3f} m beyond the feet"
         return None

@@ -1,0 +1,278 @@
+"""Experiment configuration: pydantic models loaded from TOML, validated before any work.
+
+One file describes one experiment: the controller's model (``model``), the shared
+controller, estimator and gait settings, the plant, and the scenario (a
+discriminated union on ``kind``). Unknown keys are errors, and every error names the
+file, the dotted key, the value and what is allowed.
+"""
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from walking.control.qp import available_solvers
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Point = tuple[float, float]
+
+
+class ConfigError(Exception):
+    """A configuration file or override is invalid; the message says where and why."""
+
+
+class Strict(BaseModel):
+    """Base of every config section: unknown keys are errors, values are frozen."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class WeightsConfig(Strict):
+    """The six gains of eq. (9) (Table 1: 20 on outputs, 0.1 on jerks)."""
+
+    zmp: NonNegativeFloat = 20.0
+    stance: NonNegativeFloat = 20.0
+    swing: NonNegativeFloat = 20.0
+    stance_jerk: PositiveFloat = 0.1
+    torso_jerk: PositiveFloat = 0.1
+    swing_jerk: PositiveFloat = 0.1
+
+
+class ControllerConfig(Strict):
+    """The MPC of Sect. 6, shared by both models (Table 1 defaults)."""
+
+    control_dt_s: PositiveFloat = 0.02
+    horizon: Annotated[int, Field(ge=1, le=1000)] = 80
+    control_moves: Annotated[int, Field(ge=1)] = 20
+    weights: WeightsConfig = WeightsConfig()
+    soft_zmp: bool = True
+    slack_weight: PositiveFloat = 1e6
+    slack_linear_weight: NonNegativeFloat = 1e4
+    landing_tolerance_m: PositiveFloat = 0.1
+    solver: str = "daqp"
+
+    @model_validator(mode="after")
+    def _check(self) -> "ControllerConfig":
+        if self.control_moves > self.horizon:
+            raise ValueError(
+                f"control_moves (N_c = {self.control_moves}) must not exceed "
+                f"horizon (N_p = {self.horizon})"
+            )
+        if self.solver not in available_solvers():
+            raise ValueError(
+                f"solver {self.solver!r} is not installed; available: {available_solvers()}"
+            )
+        return self
+
+
+class EstimatorConfig(Strict):
+    """Noise model of the Kalman filter, shared by both models."""
+
+    measurement_std_m: PositiveFloat = 0.02
+    jerk_std: PositiveFloat = 0.5
+
+
+class GaitConfig(Strict):
+    """Step timing, feet and swing, shared by both models."""
+
+    start_s: NonNegativeFloat = 0.5
+    initialize_s: PositiveFloat = 1.0
+    single_support_s: PositiveFloat = 0.6
+    double_support_s: PositiveFloat = 0.4
+    half_width_m: PositiveFloat = 0.1
+    foot_length_m: PositiveFloat = 0.1
+    foot_width_m: PositiveFloat = 0.05
+    zmp_scale: Annotated[float, Field(gt=0, le=1)] = 0.9
+    swing_height_m: NonNegativeFloat = 0.05
+    com_height_m: PositiveFloat | None = None  # default: the plant's mass-weighted height
+
+
+class FallConfig(Strict):
+    """When the model plant counts as fallen (applied identically to both models)."""
+
+    zmp_margin_m: PositiveFloat = 0.02
+    capture_margin_m: PositiveFloat = 0.2
+
+
+class PlantConfig(Strict):
+    """The paper's Sect. 7.1 plant: the three-mass model itself (Table 1 defaults)."""
+
+    kind: Literal["model"] = "model"
+    leg_mass_kg: PositiveFloat = 15.0
+    torso_mass_kg: PositiveFloat = 50.0
+    leg_height_m: PositiveFloat = 0.5
+    torso_height_m: PositiveFloat = 1.2
+    physics_dt_s: PositiveFloat = 0.001
+    noise_std_m: NonNegativeFloat = 0.0
+    noise_clip_m: PositiveFloat = 0.05
+    fall: FallConfig = FallConfig()
+
+
+class WalkScenario(Strict):
+    """Walk straight ahead for ``n_steps`` steps and stand (Sect. 7.1.1-7.1.2)."""
+
+    kind: Literal["walk"]
+    n_steps: Annotated[int, Field(ge=0, le=1000)] = 5
+    step_length_m: NonNegativeFloat = 0.8
+    settle_s: NonNegativeFloat = 1.0
+
+
+class PushSearchScenario(WalkScenario):
+    """The walk with a push on the torso; bisection on its amplitude (Sect. 7.1.3)."""
+
+    kind: Literal["push_search"]
+    push_start_s: NonNegativeFloat = 1.6
+    push_duration_s: PositiveFloat = 0.1
+    push_direction: Literal["x", "y"] = "x"
+    max_force_n: PositiveFloat = 2000.0
+    resolution_n: PositiveFloat = 5.0
+    recovery_s: PositiveFloat = 3.0  # a trial succeeds if no fall until this long after the push
+
+
+class Obstacle(Strict):
+    """An axis-aligned box (``size``) or a disk (``radius``) on the grid map."""
+
+    center: Point
+    size: Point | None = None
+    radius: PositiveFloat | None = None
+
+    @model_validator(mode="after")
+    def _one_shape(self) -> "Obstacle":
+        if (self.size is None) == (self.radius is None):
+            raise ValueError("an obstacle has either size = [sx, sy] or radius, not both")
+        return self
+
+
+class PathScenario(Strict):
+    """A* from start to goal on a grid map, then walk the footsteps (Sect. 7.1.4)."""
+
+    kind: Literal["path"]
+    bounds: tuple[float, float, float, float]
+    start: Point
+    goal: Point
+    obstacles: list[Obstacle] = []
+    cell_size_m: PositiveFloat = 0.1
+    inflation: Annotated[float, Field(ge=1)] = 1.1
+    step_length_m: PositiveFloat = 0.1
+    clearance_m: NonNegativeFloat | None = None  # default: half_width + foot_width
+    goal_tolerance_m: PositiveFloat = 0.1
+    settle_s: NonNegativeFloat = 1.0
+
+
+Scenario = Annotated[
+    WalkScenario | PushSearchScenario | PathScenario, Field(discriminator="kind")
+]
+
+
+class Experiment(Strict):
+    """One experiment: which model controls which plant through which scenario."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
+    description: str = ""
+    model: Literal["three_mass", "lipm"] = "three_mass"
+    seed: Annotated[int, Field(ge=0)] = 0
+    controller: ControllerConfig = ControllerConfig()
+    estimator: EstimatorConfig = EstimatorConfig()
+    gait: GaitConfig = GaitConfig()
+    plant: PlantConfig = PlantConfig()
+    scenario: Scenario
+
+    @model_validator(mode="after")
+    def _check_periods(self) -> "Experiment":
+        dt = self.controller.control_dt_s
+        if not (is_multiple(dt, self.plant.physics_dt_s) and dt >= self.plant.physics_dt_s):
+            raise ValueError(
+                f"controller.control_dt_s ({self.controller.control_dt_s}) must be a "
+                f"multiple of plant.physics_dt_s ({self.plant.physics_dt_s})"
+            )
+        for name in ("initialize_s", "single_support_s", "double_support_s", "start_s"):
+            if not is_multiple(getattr(self.gait, name), dt):
+                raise ValueError(
+                    f"gait.{name} ({getattr(self.gait, name)}) must be a multiple of "
+                    f"controller.control_dt_s ({dt})"
+                )
+        return self
+
+
+def _format_errors(source: str, error: ValidationError) -> str:
+    lines = [f"{source}: invalid experiment configuration"]
+    for item in error.errors():
+        loc = ".".join(str(p) for p in item["loc"] if not str(p).startswith(("function-", "tagged-")))
+        where = loc or "(top level)"
+        value = item.get("input")
+        shown = "" if isinstance(value, dict) else f" (got {value!r})"
+        message = item["msg"].removeprefix("Value error, ")
+        if item["type"] == "extra_forbidden":
+            message = "unknown key"
+        lines.append(f"  {where}: {message}{shown}")
+    return "\n".join(lines)
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Split ``a.b.c=VALUE`` into the key path and a TOML-typed value (else a string)."""
+    key, sep, raw = text.partition("=")
+    if not sep or not key.strip():
+        raise ConfigError(f"--set {text!r}: expected KEY=VALUE, e.g. model=lipm")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return [part.strip() for part in key.split(".")], value
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    """A copy of ``data`` with ``--set`` overrides applied at their dotted keys."""
+    data = _deep_copy(data)
+    for text in overrides:
+        path, value = parse_override(text)
+        node = data
+        for part in path[:-1]:
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise ConfigError(f"--set {text!r}: {part!r} is not a table")
+            node = child
+        node[path[-1]] = value
+    return data
+
+
+def _deep_copy(data: Any) -> Any:
+    if isinstance(data, dict):
+        return {k: _deep_copy(v) for k, v in data.items()}
+    if isinstance(data, list):
+        return [_deep_copy(v) for v in data]
+    return data
+
+
+def validate_experiment(data: dict, source: str) -> Experiment:
+    """Validate a configuration dict, raising ConfigError with every problem listed."""
+    try:
+        return Experiment.model_validate(data)
+    except ValidationError as error:
+        raise ConfigError(_format_errors(source, error)) from None
+
+
+def read_toml(path: Path) -> dict:
+    """Read a TOML file, raising ConfigError for a missing or malformed file."""
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(f"{path}: not valid TOML: {error}") from None
+
+
+def load_experiment(path: Path, overrides: list[str] = ()) -> tuple[Experiment, dict]:
+    """Load, override and validate an experiment; returns it and the raw dict."""
+    data = apply_overrides(read_toml(Path(path)), list(overrides))
+    source = f"{path}" + (f" (with --set {' '.join(overrides)})" if overrides else "")
+    return validate_experiment(data, source), data
+
+
+def is_multiple(value: float, period: float) -> bool:
+    """Whether ``value`` is an integer multiple of ``period`` (within rounding)."""
+    ratio = value / period
+    return math.isclose(ratio, round(ratio), abs_tol=1e-9)
