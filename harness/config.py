@@ -13,7 +13,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from walking.control.qp import available_solvers
+from walking.control.qp import available_solvers, is_known_solver
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
@@ -61,9 +61,10 @@ class ControllerConfig(Strict):
                 f"control_moves (N_c = {self.control_moves}) must not exceed "
                 f"horizon (N_p = {self.horizon})"
             )
-        if self.solver not in available_solvers():
+        if not is_known_solver(self.solver):
             raise ValueError(
-                f"solver {self.solver!r} is not installed; available: {available_solvers()}"
+                f"solver {self.solver!r} is not installed; available: {available_solvers()} "
+                "(prefix 'qpsolvers:' to force the qpsolvers path)"
             )
         return self
 
@@ -73,6 +74,7 @@ class EstimatorConfig(Strict):
 
     measurement_std_m: PositiveFloat = 0.02
     jerk_std: PositiveFloat = 0.5
+    measure_zmp: bool = True
 
 
 class GaitConfig(Strict):
@@ -166,6 +168,8 @@ Scenario = Annotated[
     WalkScenario | PushSearchScenario | PathScenario, Field(discriminator="kind")
 ]
 
+SCENARIO_KINDS = ("walk", "push_search", "path")
+
 
 class Experiment(Strict):
     """One experiment: which model controls which plant through which scenario."""
@@ -200,7 +204,11 @@ class Experiment(Strict):
 def _format_errors(source: str, error: ValidationError) -> str:
     lines = [f"{source}: invalid experiment configuration"]
     for item in error.errors():
-        loc = ".".join(str(p) for p in item["loc"] if not str(p).startswith(("function-", "tagged-")))
+        parts = [str(p) for p in item["loc"] if not str(p).startswith(("function-", "tagged-"))]
+        # a discriminated union puts its tag in the path: scenario.walk.n_steps
+        parts = [p for k, p in enumerate(parts)
+                 if not (k and parts[k - 1] == "scenario" and p in SCENARIO_KINDS)]
+        loc = ".".join(parts)
         where = loc or "(top level)"
         value = item.get("input")
         shown = "" if isinstance(value, dict) else f" (got {value!r})"

@@ -60,7 +60,8 @@ def framework_settings(exp: Experiment) -> FrameworkSettings:
         weights=MpcWeights(**c.weights.model_dump()), soft_zmp=c.soft_zmp,
         slack_weight=c.slack_weight, slack_linear_weight=c.slack_linear_weight,
         solver=c.solver)
-    estimator = EstimatorSettings(exp.estimator.measurement_std_m, exp.estimator.jerk_std)
+    e = exp.estimator
+    estimator = EstimatorSettings(e.measurement_std_m, e.jerk_std, e.measure_zmp)
     return FrameworkSettings(control_dt=c.control_dt_s, mpc=mpc, estimator=estimator,
                              landing_tolerance_m=c.landing_tolerance_m)
 

@@ -22,6 +22,10 @@ from walking.models.linear_model import LinearModel
 from walking.planning.gait import GaitPlan, GaitSample
 from walking.state_machine import WalkingStateMachine, WalkState
 
+#: The landing box of eq. (11) is imposed only on landings at least this many
+#: samples ahead.
+LANDING_MIN_SAMPLES = 3
+
 
 @dataclass(frozen=True)
 class FrameworkSettings:
@@ -120,15 +124,17 @@ class WalkingFramework:
         self._first = True
 
     def measurement_matrix(self) -> np.ndarray:
-        """What the estimator measures: every mass position of the model, then the ZMP.
+        """What the estimator measures: every mass position of the model, then the
+        ZMP if ``estimator.measure_zmp``.
 
         The same rule for both models: the three-mass model measures its three
         masses, the LIPM its one (the hip, where the paper puts the COM).
         """
         n_masses = len(self.model.mass_names)
-        positions = np.kron(np.eye(n_masses), [1.0, 0.0, 0.0])  # (n_masses, n)
-        zmp = self.mpc.discrete.C_d[self.model.output_names.index("zmp")]
-        return np.vstack([positions, zmp])
+        rows = [np.kron(np.eye(n_masses), [1.0, 0.0, 0.0])]  # (n_masses, n)
+        if self.settings.estimator.measure_zmp:
+            rows.append(self.mpc.discrete.C_d[self.model.output_names.index("zmp")])
+        return np.vstack(rows)
 
     def initial_plant_positions(self) -> np.ndarray:
         """Where the plant's masses (left, torso, right) stand at t = 0, (3, 2) [m]."""
@@ -182,10 +188,11 @@ class WalkingFramework:
 
     def _model_measurements(self, measured: np.ndarray) -> np.ndarray:
         """Plant measurements (left, torso, right, ZMP) in the estimator's order."""
+        zmp = [3] if self.settings.estimator.measure_zmp else []
         if self.model.leg_indices is None:
-            return measured[:, [1, 3]]
+            return measured[:, [1, *zmp]]
         stance, swing = (0, 2) if self._stance == 0 else (2, 0)
-        return measured[:, [stance, 1, swing, 3]]
+        return measured[:, [stance, 1, swing, *zmp]]
 
     def _plane_references(
         self, horizon: GaitSample, step: int, state: WalkState, plane: int
@@ -200,7 +207,10 @@ class WalkingFramework:
         if "swing" in columns and state is WalkState.SINGLE_SUPPORT:
             landing = np.flatnonzero((horizon.step == step)
                                      & (horizon.state == WalkState.DOUBLE_SUPPORT))
-            if landing.size:  # eq. (11): where the swing leg lands, within reach
+            # eq. (11): where the swing leg lands, within reach. A landing in the
+            # next samples is already fixed by the leg's state (its jerk moves it
+            # by T^3/6 per m/s^3), so the row would only be ill-conditioned.
+            if landing.size and landing[0] >= LANDING_MIN_SAMPLES:
                 j, tol = landing[0], self.settings.landing_tolerance_m
                 swing_lower[j] = columns["swing"][j] - tol
                 swing_upper[j] = columns["swing"][j] + tol

@@ -24,10 +24,15 @@ class EstimatorSettings:
         measurement_std: Standard deviation of each measured output [m].
         jerk_std: Standard deviation of the unmodelled jerk per mass [m/s^3]
             (process noise entering through the input matrix).
+        measure_zmp: Whether the measured ZMP corrects the estimate besides the
+            mass positions. The three-mass model explains the plant's ZMP; the
+            LIPM does not (the legs' inertia is missing from it), so for it the
+            ZMP residual is model error rather than noise.
     """
 
     measurement_std: float = 0.02
     jerk_std: float = 0.5
+    measure_zmp: bool = True
 
 
 class KalmanEstimator:

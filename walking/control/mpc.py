@@ -1,10 +1,11 @@
 """The walking MPC of Sect. 6: condensed QP over eqs. (7)-(12), one per plane.
 
-The decision vector of a plane is ``x = [s, z]``: one slack ``s_j >= 0`` per horizon
-sample for the soft ZMP constraint (eq. 10 with ``eps = s_j``) and the ``N_c`` jerk
-moves ``z``. A single slack shared by the whole horizon would let one unavoidable
-violation (right after a push) relax the support polygon everywhere else too. The
-Hessian and the constraint matrix depend only on the model and the settings, so
+The decision vector of a plane is the ``N_c`` jerk moves ``z``. The ZMP bounds of
+eq. (12) are soft rows, one per horizon sample, each with its own violation
+``eps_j >= 0`` (eq. 10) penalised in the objective; a single slack shared by the
+whole horizon would let one unavoidable violation (right after a push) relax the
+support polygon everywhere else too. The swing-landing box of eq. (11) is hard.
+The Hessian and the constraint rows depend only on the model and the settings, so
 they are built once; each cycle only the linear term (from the estimated state and
 the references) and the row bounds (the time-varying support polygon and landing
 box) change.
@@ -16,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from walking.control.condensed import condense
-from walking.control.qp import INFINITY, make_backend
+from walking.control.qp import QpStructure, make_backend
 from walking.exceptions import SolverError, StateError
 from walking.models.linear_model import LinearModel
 
@@ -54,8 +55,10 @@ class MpcSettings:
         weights: The gains of eq. (9).
         soft_zmp: Whether the ZMP constraint has a slack (eq. 10, ``eps >= 0``).
         slack_weight: Quadratic penalty on each slack in the QP objective [1/m^2].
-        slack_linear_weight: Linear penalty on each slack [1/m]; large enough that
-            the slacks are zero whenever the hard problem is feasible.
+        slack_linear_weight: Linear penalty on each slack [1/m]. The slacks are
+            zero whenever the hard problem is feasible with constraint multipliers
+            below this weight (an exact penalty); beyond it the QP trades a small
+            violation for a large saving in the objective.
         solver: Name of the QP solver (``walking.control.qp.available_solvers``).
     """
 
@@ -146,29 +149,17 @@ class WalkingMpc:
         self._F_r = Theta_w
         self._unconstrained_gain = np.linalg.solve(H_z, Theta_w)  # z* = -K (Psi x0 - r)
 
-        n_slack = s.horizon if s.soft_zmp else 0
-        n_z = s.control_moves * m
         Theta_zmp = pred.Theta[pred.output_rows(self._zmp, p)]  # (N_p, N_c m)
-        rows = []
-        if s.soft_zmp:  # upper: p - s_j <= ub_j; lower: p + s_j >= lb_j
-            eye = np.eye(s.horizon)
-            rows += [np.hstack([-eye, Theta_zmp]), np.hstack([eye, Theta_zmp])]
-        else:
-            rows += [Theta_zmp]
+        rows, soft = [Theta_zmp], [np.full(s.horizon, s.soft_zmp)]
         if self._swing is not None:
-            Theta_swing = pred.Theta[pred.output_rows(self._swing, p)]
-            rows.append(np.hstack([np.zeros((s.horizon, n_slack)), Theta_swing]))
-        A = np.vstack(rows)
-        H = np.zeros((n_slack + n_z, n_slack + n_z))
-        H[n_slack:, n_slack:] = H_z
-        self._f_slack = np.full(n_slack, s.slack_linear_weight)
-        H[:n_slack, :n_slack] = s.slack_weight * np.eye(n_slack)
-        var_lower = np.zeros(n_slack)
-        var_upper = np.full(n_slack, INFINITY)
-        self._n_slack = n_slack
-        self._backends = [
-            make_backend(s.solver, H, A, var_lower, var_upper) for _ in range(2)
-        ]
+            rows.append(pred.Theta[pred.output_rows(self._swing, p)])
+            soft.append(np.zeros(s.horizon, dtype=bool))
+        self._n_zmp_rows = s.horizon
+        self._rows = np.vstack(rows)  # (n_rows, N_c m)
+        qp = QpStructure(H=H_z, A=self._rows, soft=np.concatenate(soft),
+                         slack_weight=s.slack_weight,
+                         slack_linear_weight=s.slack_linear_weight)
+        self._backends = [make_backend(s.solver, qp) for _ in range(2)]
 
     def _check_state(self, x0: np.ndarray) -> np.ndarray:
         x0 = np.asarray(x0, dtype=float)
@@ -200,30 +191,25 @@ class WalkingMpc:
         start = time.perf_counter()
         x0 = self._check_state(x0)
         pred, p = self.prediction, self._p
-        f = np.concatenate(
-            [self._f_slack, self._F_x @ x0 - self._F_r @ references.outputs.ravel()]
-        )
+        f = self._F_x @ x0 - self._F_r @ references.outputs.ravel()
         free = pred.Psi @ x0  # (N_p p,)
         zmp_free = free[self._zmp :: p]
-        lower, upper = references.zmp_lower - zmp_free, references.zmp_upper - zmp_free
-        if self._n_slack:
-            big = np.full_like(lower, INFINITY)
-            row_lower = [-big, lower]
-            row_upper = [upper, big]
-        else:
-            row_lower, row_upper = [lower], [upper]
+        lower = [references.zmp_lower - zmp_free]
+        upper = [references.zmp_upper - zmp_free]
         if self._swing is not None:
             swing_free = free[self._swing :: p]
-            row_lower.append(references.swing_lower - swing_free)
-            row_upper.append(references.swing_upper - swing_free)
-        result = self._backends[plane].solve(
-            f, np.concatenate(row_lower), np.concatenate(row_upper)
-        )
+            lower.append(references.swing_lower - swing_free)
+            upper.append(references.swing_upper - swing_free)
+        lower, upper = np.concatenate(lower), np.concatenate(upper)
+        result = self._backends[plane].solve(f, lower, upper)
         if not result.found:
             raise SolverError(
                 f"{self._backends[plane].name} found no solution for plane {plane}"
             )
-        z = result.x[self._n_slack :]
+        z = result.x
+        forced = self._rows[: self._n_zmp_rows] @ z
+        violation = np.maximum(forced - upper[: self._n_zmp_rows],
+                               lower[: self._n_zmp_rows] - forced)
         outputs = (free + pred.Theta @ z).reshape(-1, p)
         states = (pred.Phi @ x0 + pred.Gamma @ z).reshape(-1, self.model.state_dim)
         jerks = z.reshape(-1, self.model.input_dim)
@@ -232,7 +218,7 @@ class WalkingMpc:
             first_input=jerks[0].copy(),
             predicted_outputs=outputs,
             predicted_states=states,
-            slack=float(result.x[: self._n_slack].max(initial=0.0)),
+            slack=float(np.max(violation, initial=0.0)) if self.settings.soft_zmp else 0.0,
             found=True,
             iterations=result.iterations,
             solve_time_s=time.perf_counter() - start,

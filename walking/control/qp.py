@@ -1,15 +1,18 @@
 """QP backends for the walking MPC: one persistent problem per plane.
 
-Every backend solves
+Every backend solves the same soft-constrained QP
 
-    minimize    1/2 x' H x + f' x
-    subject to  row_lower <= A x <= row_upper,   var_lower <= x <= var_upper
+    minimize    1/2 x' H x + f' x + sum_soft (rho/2 s_i^2 + w s_i)
+    subject to  lower_i - s_i <= a_i x <= upper_i + s_i,  s_i >= 0   (soft rows)
+                lower_i <= a_i x <= upper_i                          (hard rows)
 
-where ``H``, ``A`` and the variable bounds are fixed for a walk and only ``f`` and
-the row bounds change each cycle (rows that do not apply get infinite bounds).
-DAQP is called through its own persistent ``daqp.Model``, which keeps the
-factorisation of ``H`` between cycles; any other solver that ``qpsolvers`` knows is
-called through ``qpsolvers`` (the common interface), with infinite rows dropped.
+where ``H`` and the rows ``a_i`` are fixed for a walk and only ``f`` and the row
+bounds change each cycle (rows that do not apply get infinite bounds). DAQP is
+called through its own persistent ``daqp.Model``, which keeps the factorisation of
+``H`` and handles soft rows natively (its penalty ``1/(2 rho_daqp) s^2 + w s`` is the
+one above with ``rho_daqp = 1 / rho``); every other solver goes through
+``qpsolvers`` (the common interface) with explicit slack variables and infinite
+rows dropped. Both give the same minimiser.
 """
 
 import warnings
@@ -22,11 +25,38 @@ from walking.exceptions import SolverError
 
 #: Bounds beyond this magnitude are "no bound" (DAQP's own convention is 1e30).
 INFINITY = 1e30
+#: Prefix that forces a solver through qpsolvers even where a faster path exists.
+QPSOLVERS_PREFIX = "qpsolvers:"
+_SOFT, _HARD = 8, 0  # DAQP constraint senses
 
 
 def available_solvers() -> list[str]:
-    """Names of the QP solvers usable here: every dense backend of qpsolvers."""
+    """Names of the QP solvers usable here: every backend qpsolvers finds."""
     return sorted(set(qpsolvers.available_solvers))
+
+
+def is_known_solver(name: str) -> bool:
+    """Whether ``name`` selects an installed solver (``daqp`` or ``qpsolvers:daqp``)."""
+    return name.removeprefix(QPSOLVERS_PREFIX) in available_solvers()
+
+
+@dataclass(frozen=True)
+class QpStructure:
+    """The fixed part of the QP.
+
+    Attributes:
+        H: Hessian, of shape (n, n), positive definite.
+        A: Constraint rows, of shape (m, n).
+        soft: Which rows are soft, of shape (m,) bool.
+        slack_weight: rho, quadratic penalty on a soft row's violation.
+        slack_linear_weight: w, linear penalty on a soft row's violation.
+    """
+
+    H: np.ndarray
+    A: np.ndarray
+    soft: np.ndarray
+    slack_weight: float
+    slack_linear_weight: float
 
 
 @dataclass(frozen=True)
@@ -34,7 +64,7 @@ class QpResult:
     """Outcome of one QP solve.
 
     Attributes:
-        x: Primal solution, of shape (n_var,); NaN when not found.
+        x: Primal solution, of shape (n,); NaN when not found.
         found: Whether the solver reported an optimal solution.
         iterations: Solver iterations, or -1 when the backend does not say.
     """
@@ -49,71 +79,82 @@ class DaqpBackend:
 
     name = "daqp"
 
-    def __init__(self, H: np.ndarray, A: np.ndarray, var_lower: np.ndarray, var_upper: np.ndarray):
+    def __init__(self, qp: QpStructure):
         import daqp
 
-        self._n_bounds = var_lower.size
+        self._qp = qp
         self._model = daqp.Model()
-        self._upper = np.concatenate([var_upper, np.zeros(A.shape[0])])
-        self._lower = np.concatenate([var_lower, np.zeros(A.shape[0])])
-        self._A = np.ascontiguousarray(A)
-        self._H = np.ascontiguousarray(H)
+        self._sense = np.where(qp.soft, _SOFT, _HARD).astype(np.int32)
         self._ready = False
 
-    def solve(self, f: np.ndarray, row_lower: np.ndarray, row_upper: np.ndarray) -> QpResult:
+    def solve(self, f: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> QpResult:
         """Solve with a new linear term and new row bounds."""
-        self._lower[self._n_bounds :] = np.maximum(row_lower, -INFINITY)
-        self._upper[self._n_bounds :] = np.minimum(row_upper, INFINITY)
+        upper = np.minimum(upper, INFINITY)
+        lower = np.maximum(lower, -INFINITY)
         if self._ready:
-            self._model.update(f=f, bupper=self._upper, blower=self._lower)
+            self._model.update(f=f, bupper=upper, blower=lower)
         else:
-            flag, _ = self._model.setup(self._H, f, self._A, self._upper, self._lower)
+            qp = self._qp
+            flag, _ = self._model.setup(np.ascontiguousarray(qp.H), f,
+                                        np.ascontiguousarray(qp.A), upper, lower,
+                                        self._sense)
             if flag < 0:
                 raise SolverError(f"DAQP setup failed with exit flag {flag}")
+            if qp.soft.any():
+                m = qp.soft.size
+                rho = np.full(m, 1.0 / qp.slack_weight)
+                w = np.full(m, qp.slack_linear_weight)
+                self._model.soft_weights(rho_l=rho, rho_u=rho, w_l=w, w_u=w)
             self._ready = True
         x, _, exitflag, info = self._model.solve()
         return QpResult(x=np.asarray(x), found=exitflag > 0, iterations=int(info["iterations"]))
 
 
 class QpsolversBackend:
-    """Any solver that ``qpsolvers`` knows, called through ``qpsolvers.solve_problem``."""
+    """Any solver that ``qpsolvers`` knows, with explicit slacks for the soft rows."""
 
-    def __init__(
-        self,
-        name: str,
-        H: np.ndarray,
-        A: np.ndarray,
-        var_lower: np.ndarray,
-        var_upper: np.ndarray,
-    ):
+    def __init__(self, name: str, qp: QpStructure):
         if name not in qpsolvers.available_solvers:
             raise SolverError(
                 f"QP solver {name!r} is not installed; available: {available_solvers()}"
             )
         self.name = name
-        self._H, self._A = H, A
-        self._lb = np.where(var_lower > -INFINITY, var_lower, -np.inf)
-        self._ub = np.where(var_upper < INFINITY, var_upper, np.inf)
+        n, soft = qp.H.shape[0], np.flatnonzero(qp.soft)
+        k = soft.size
+        self._n, self._soft = n, soft
+        self._H = np.block([[qp.H, np.zeros((n, k))],
+                            [np.zeros((k, n)), qp.slack_weight * np.eye(k)]])
+        self._f_slack = np.full(k, qp.slack_linear_weight)
+        E = np.zeros((qp.A.shape[0], k))
+        E[soft, np.arange(k)] = 1.0
+        self._upper_rows = np.hstack([qp.A, -E])  # a x - s <= upper
+        self._lower_rows = np.hstack([qp.A, E])  # a x + s >= lower
+        self._lb = np.concatenate([np.full(n, -np.inf), np.zeros(k)])
 
-    def solve(self, f: np.ndarray, row_lower: np.ndarray, row_upper: np.ndarray) -> QpResult:
+    def solve(self, f: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> QpResult:
         """Solve with a new linear term and new row bounds (infinite rows dropped)."""
-        upper = row_upper < INFINITY
-        lower = row_lower > -INFINITY
-        G = np.vstack([self._A[upper], -self._A[lower]])
-        h = np.concatenate([row_upper[upper], -row_lower[lower]])
-        problem = qpsolvers.Problem(self._H, f, G, h, lb=self._lb, ub=self._ub)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # dense-to-sparse conversion notices
-            solution = qpsolvers.solve_problem(problem, solver=self.name)
+        has_upper, has_lower = upper < INFINITY, lower > -INFINITY
+        G = np.vstack([self._upper_rows[has_upper], -self._lower_rows[has_lower]])
+        h = np.concatenate([upper[has_upper], -lower[has_lower]])
+        problem = qpsolvers.Problem(self._H, np.concatenate([f, self._f_slack]), G, h,
+                                    lb=self._lb)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # dense-to-sparse conversion notices
+                solution = qpsolvers.solve_problem(problem, solver=self.name)
+        except Exception as error:  # a backend's own exception: keep it behind ours
+            raise SolverError(f"{self.name} raised {type(error).__name__}: {error}") from error
         found = bool(solution.found) and solution.x is not None
-        x = np.asarray(solution.x) if found else np.full(f.shape, np.nan)
+        x = np.asarray(solution.x)[: self._n] if found else np.full(self._n, np.nan)
         return QpResult(x=x, found=found, iterations=-1)
 
 
-def make_backend(
-    name: str, H: np.ndarray, A: np.ndarray, var_lower: np.ndarray, var_upper: np.ndarray
-) -> DaqpBackend | QpsolversBackend:
-    """The backend for a solver name: DAQP's persistent model, else qpsolvers."""
+def make_backend(name: str, qp: QpStructure) -> DaqpBackend | QpsolversBackend:
+    """The backend for a solver name.
+
+    ``"daqp"`` is DAQP's persistent model; any other name, or any name prefixed with
+    ``"qpsolvers:"``, goes through qpsolvers.
+    """
     if name == "daqp":
-        return DaqpBackend(H, A, var_lower, var_upper)
-    return QpsolversBackend(name, H, A, var_lower, var_upper)
+        return DaqpBackend(qp)
+    return QpsolversBackend(name.removeprefix(QPSOLVERS_PREFIX), qp)

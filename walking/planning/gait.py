@@ -28,7 +28,7 @@ import numpy as np
 from walking.exceptions import ModelDefinitionError
 from walking.planning.footsteps import Footstep, Side
 from walking.planning.hip_reference import lipm_hip_segment
-from walking.planning.support import convex_hull, foot_corners, inner_box
+from walking.planning.support import convex_hull, distance_outside, foot_corners, inner_box
 from walking.planning.swing import swing_trajectory
 from walking.state_machine import PhaseTimings, WalkState, next_state
 
@@ -163,8 +163,26 @@ class GaitPlan:
         return inner_box(foot, self.foot.length, self.foot.width, self.foot.zmp_scale)
 
     def _pair_box(self, a: Footstep, b: Footstep) -> np.ndarray:
+        """The ZMP box while both feet are down: their boxes' bounding box, shrunk
+        about its centre until it lies inside the hull of the shrunk soles (for
+        feet side by side and parallel, no shrinking is needed)."""
         boxes = np.stack([self._box(a), self._box(b)])
-        return np.array([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+        box = np.array([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+        f = self.foot
+        hull = convex_hull(np.vstack([foot_corners(ft, f.length, f.width, f.zmp_scale)
+                                      for ft in (a, b)]))
+        center, half = box.mean(axis=0), 0.5 * (box[1] - box[0])
+
+        def inside(t: float) -> bool:
+            corners = center + t * half * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
+            return all(distance_outside(c, hull) <= 1e-12 for c in corners)
+
+        if inside(1.0):
+            return box
+        low, high = 0.0, 1.0
+        for _ in range(30):  # bisection on the scale, to ~1e-9 of the box
+            low, high = ((low + high) / 2, high) if inside((low + high) / 2) else (low, (low + high) / 2)
+        return np.array([center - low * half, center + low * half])
 
     def _lay_out(self, t_start: float) -> list[Phase]:
         f = self.footsteps

@@ -105,7 +105,6 @@ class ModelPlant:
         self._heights = np.array([m.z_stance, m.z_torso, m.z_swing])
         self._state = np.zeros((3, 3, 2))
         self._rng = np.random.default_rng(self.seed)
-        self._ticks = 0
 
     @property
     def masses(self) -> np.ndarray:
@@ -117,7 +116,7 @@ class ModelPlant:
         self._state = np.zeros((3, 3, 2))
         self._state[0] = positions
         self._rng = np.random.default_rng(self.seed)
-        self.time, self._ticks = 0.0, 0
+        self.time = 0.0
         return self._observe(np.zeros(2))
 
     def step(self, jerks: np.ndarray, duration: float) -> PlantObservation:
@@ -137,8 +136,7 @@ class ModelPlant:
                 v + h * acc + h**2 / 2 * jerks,
                 a + h * jerks,
             ])
-            self._ticks += 1
-            self.time = self._ticks * h
+            self.time = round(self.time + h, 12)
         return self._observe(self._force(self.time))
 
     def _force(self, t: float) -> np.ndarray:

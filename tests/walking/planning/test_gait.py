@@ -1,0 +1,161 @@
+"""Tests of the gait plan: phases in time and the ZMP, hip, feet and leg references."""
+
+import numpy as np
+import pytest
+
+from walking.planning.footsteps import Side, plan_straight_footsteps
+from walking.planning.gait import FootGeometry, GaitPlan
+from walking.planning.support import distance_outside
+from walking.state_machine import PhaseTimings, WalkState
+
+TIMINGS = PhaseTimings(initialize_s=0.4, single_support_s=0.6, double_support_s=0.4)
+FOOT = FootGeometry()
+T_START = 0.2
+S = WalkState
+
+
+def _plan(yaw=0.0, n_steps=3, step_length=0.2):
+    footsteps = plan_straight_footsteps(n_steps, step_length, 0.1, yaw=yaw)
+    return footsteps, GaitPlan(footsteps, TIMINGS, FOOT, 0.9375, t_start=T_START)
+
+
+def _inside(phase, fraction):
+    return phase.t_start + fraction * phase.duration
+
+
+def test_phases_alternate_with_the_right_durations():
+    footsteps, plan = _plan()
+    n = plan.n_steps
+    assert n == len(footsteps) - 2 == 4  # three steps and the closing step
+    states = [p.state for p in plan.phases]
+    assert states == [S.IDLE, S.INITIALIZE] + [S.SINGLE_SUPPORT, S.DOUBLE_SUPPORT] * n + [S.IDLE]
+    durations = {S.INITIALIZE: 0.4, S.SINGLE_SUPPORT: 0.6, S.DOUBLE_SUPPORT: 0.4}
+    for phase, following in zip(plan.phases[1:-1], plan.phases[2:], strict=True):
+        assert phase.duration == pytest.approx(durations[phase.state])
+        assert following.t_start == pytest.approx(phase.t_start + phase.duration)
+    assert plan.phases[0].t_start == 0.0 and plan.phases[1].t_start == pytest.approx(T_START)
+    assert plan.end_time == pytest.approx(T_START + 0.4 + n * 1.0)
+    assert plan.phases[-1].duration == np.inf
+    singles = [p for p in plan.phases if p.state is S.SINGLE_SUPPORT]
+    assert [p.step for p in singles] == list(range(n))
+    assert [p.stance.side for p in singles] == [Side.LEFT, Side.RIGHT] * (n // 2)
+    for k, p in enumerate(singles):  # stance: first support foot, then the one that landed
+        assert p.stance == (footsteps[0] if k == 0 else footsteps[k + 1])
+        assert p.landing == footsteps[k + 2]
+    for t, phase in ((0.1, S.IDLE), (0.3, S.INITIALIZE), (0.7, S.SINGLE_SUPPORT),
+                     (1.3, S.DOUBLE_SUPPORT), (plan.end_time + 1.0, S.IDLE)):
+        assert plan.phase_at(t).state is phase
+        assert plan.sample(np.array([t])).state[0] == phase
+
+
+def test_zmp_reference_follows_eq2():
+    footsteps, plan = _plan()
+    fractions = np.linspace(0.0, 0.999, 9)
+    for k, phase in enumerate(plan.phases[:-1]):
+        zmp = plan.sample(_inside(phase, fractions)).zmp
+        if phase.state is S.SINGLE_SUPPORT:  # at the stance foot centre
+            np.testing.assert_allclose(zmp, np.broadcast_to(phase.stance.position, zmp.shape),
+                                       atol=1e-15)
+            continue
+        if phase.state is S.IDLE:  # standing between the initial feet
+            start = end = 0.5 * (footsteps[0].position + footsteps[1].position)
+        elif phase.state is S.INITIALIZE:
+            start = 0.5 * (footsteps[0].position + footsteps[1].position)
+            end = footsteps[0].position
+        else:  # double support: to the next support foot, or between the feet at the end
+            last = phase is plan.phases[-2]
+            start = phase.stance.position
+            landing = footsteps[phase.step + 2].position
+            end = 0.5 * (start + landing) if last else landing
+        expected = start + fractions[:, None] * (end - start)
+        np.testing.assert_allclose(zmp, expected, atol=1e-12)
+    final = plan.sample(np.array([plan.end_time + 2.0])).zmp[0]
+    np.testing.assert_allclose(final, 0.5 * (footsteps[-1].position + footsteps[-2].position))
+
+
+def test_hip_reference_is_continuous_and_ends_between_the_feet():
+    footsteps, plan = _plan()
+    eps = 1e-7
+    for phase in plan.phases[1:]:
+        t = phase.t_start
+        before, after = plan.sample(np.array([t - eps, t + eps])).hip
+        np.testing.assert_allclose(after, before, atol=1e-5)
+    # inside the phases too: no jumps between fine samples
+    times = np.arange(0.0, plan.end_time + 0.5, 1e-3)
+    hip = plan.sample(times).hip
+    assert np.max(np.linalg.norm(np.diff(hip, axis=0), axis=1)) < 2e-3
+    np.testing.assert_allclose(hip[0], 0.5 * (footsteps[0].position + footsteps[1].position))
+    np.testing.assert_allclose(hip[-1], 0.5 * (footsteps[-1].position + footsteps[-2].position),
+                               atol=1e-12)
+    for phase in plan.phases:
+        if phase.state is S.SINGLE_SUPPORT:  # lift-off: the hip between stance and swing foot
+            np.testing.assert_allclose(
+                plan.sample(np.array([phase.t_start])).hip[0],
+                0.5 * (phase.stance.position + phase.other.position), atol=1e-12)
+
+
+def _box_corners(lower, upper):
+    return [lower, upper, np.array([lower[0], upper[1]]), np.array([upper[0], lower[1]])]
+
+
+YAWS = [0.0, 0.3, np.pi / 2]
+
+
+@pytest.mark.parametrize("yaw", YAWS)
+def test_zmp_box_holds_the_reference_and_lies_inside_the_support_polygon(yaw):
+    _, plan = _plan(yaw=yaw)
+    times = np.arange(0.0, plan.end_time + 0.5, 0.01)
+    sample = plan.sample(times)
+    assert np.all(sample.zmp_lower <= sample.zmp + 1e-12)
+    assert np.all(sample.zmp <= sample.zmp_upper + 1e-12)
+    assert np.all(sample.zmp_lower < sample.zmp_upper)
+    for k, t in enumerate(times):
+        polygon = plan.support_polygon(t)
+        assert distance_outside(sample.zmp[k], polygon) == 0.0
+        for corner in _box_corners(sample.zmp_lower[k], sample.zmp_upper[k]):
+            assert distance_outside(corner, polygon) == 0.0, (t, sample.state[k])
+
+
+def test_support_polygon_is_one_foot_in_single_support_and_two_otherwise():
+    _, plan = _plan()
+    for phase in plan.phases[1:-1]:
+        polygon = plan.support_polygon(_inside(phase, 0.5))
+        x, y = polygon[:, 0], polygon[:, 1]
+        area = 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
+        if phase.state is S.SINGLE_SUPPORT:
+            assert area == pytest.approx(FOOT.length * FOOT.width)
+            assert distance_outside(phase.other.position, polygon) > 0.1
+        else:
+            assert area > 2 * FOOT.length * FOOT.width
+            assert distance_outside(phase.other.position, polygon) == 0.0
+
+
+def test_leg_masses_are_midpoints_of_feet_and_hip():
+    _, plan = _plan()
+    times = np.arange(0.0, plan.end_time + 0.5, 0.013)
+    sample = plan.sample(times)
+    np.testing.assert_allclose(sample.leg_masses,
+                               0.5 * (sample.feet[:, :, :2] + sample.hip[:, None, :]),
+                               atol=1e-15)
+    for k, t in enumerate(times):
+        phase = plan.phase_at(t)
+        stance = 0 if phase.stance.side is Side.LEFT else 1
+        assert sample.stance_side[k] == stance
+        np.testing.assert_allclose(sample.leg_masses[k, stance],
+                                   0.5 * (phase.stance.position + sample.hip[k]), atol=1e-15)
+
+
+def test_swing_foot_lifts_off_and_lands_at_the_planned_footholds():
+    _, plan = _plan()
+    for phase in plan.phases:
+        if phase.state is not S.SINGLE_SUPPORT:
+            continue
+        swing = 1 if phase.stance.side is Side.LEFT else 0
+        t0, t1 = phase.t_start, phase.t_start + phase.duration
+        feet = plan.sample(np.array([t0, t0 + 0.5 * phase.duration, t1 - 1e-9, t1 + 0.01])).feet
+        np.testing.assert_allclose(feet[0, swing], [*phase.other.position, 0.0], atol=1e-12)
+        assert feet[1, swing, 2] == pytest.approx(FOOT.swing_height)
+        np.testing.assert_allclose(feet[2, swing], [*phase.landing.position, 0.0], atol=1e-8)
+        np.testing.assert_allclose(feet[3, swing], [*phase.landing.position, 0.0], atol=1e-15)
+        for f in feet:  # the stance foot does not move
+            np.testing.assert_allclose(f[1 - swing], [*phase.stance.position, 0.0], atol=1e-15)
