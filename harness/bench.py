@@ -7,14 +7,18 @@ cycle is both planes' vector build and solve. The unconstrained closed-form
 solution is the floor. Timings are wall-clock on this machine: compare ratios.
 """
 
+import dataclasses
+import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import TimeoutError as FuturesTimeout
 from typing import TextIO
 
 import numpy as np
 
 from harness.config import Experiment
-from harness.runner import controller_model, framework_settings, gait_plan, plant_model
-from walking.control.mpc import MpcSettings, PlaneReferences, WalkingMpc
+from harness.trial import controller_model, framework_settings, gait_plan, plant_model, trial_end
+from walking.control.mpc import PlaneReferences, WalkingMpc
 from walking.control.qp import QPSOLVERS_PREFIX, available_solvers
 from walking.exceptions import SolverError
 from walking.framework import WalkingFramework
@@ -42,7 +46,7 @@ def record_qps(exp: Experiment) -> list[tuple[np.ndarray, list[PlaneReferences]]
 
     framework.mpc.solve = recording_solve
     obs = plant.reset(framework.initial_plant_positions())
-    while obs.time < plan.end_time + exp.scenario.settle_s - 1e-9:
+    while obs.time < trial_end(exp, plan) - 1e-9:
         jerks, _ = framework.step(obs.time, obs.measured)
         obs = plant.step(jerks.T, exp.controller.control_dt_s)
     return cycles
@@ -68,7 +72,30 @@ def _time_unconstrained(mpc: WalkingMpc, cycles) -> np.ndarray:
     return 1e3 * np.array(times)
 
 
-def bench_mpc(exp: Experiment, solvers: list[str] | None, out: TextIO) -> list[dict]:
+def _mpc(model, settings, solver: str) -> WalkingMpc:
+    """The walk's MPC with another solver."""
+    return WalkingMpc(model, settings.control_dt, dataclasses.replace(settings.mpc, solver=solver))
+
+
+def _replay(model, settings, solver: str, cycles) -> tuple[np.ndarray, np.ndarray]:
+    return _time_cycles(_mpc(model, settings, solver), cycles)
+
+
+def _replay_in_subprocess(model, settings, solver: str, cycles, timeout_s: float):
+    """Replay in a fresh process, so that a solver that hangs costs ``timeout_s`` at most."""
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        future = pool.submit(_replay, model, settings, solver, cycles)
+        try:
+            return future.result(timeout=timeout_s)
+        except FuturesTimeout:
+            for process in list(pool._processes.values()):  # stop the stuck solve
+                process.kill()
+            raise TimeoutError(f"{solver} did not finish the walk in {timeout_s:.0f} s") from None
+
+
+def bench_mpc(
+    exp: Experiment, solvers: list[str] | None, out: TextIO, timeout_s: float = 120.0
+) -> list[dict]:
     """Print and return a table: model, solver, median and p99 ms per cycle, agreement."""
     names = solvers or [REFERENCE_SOLVER, QPSOLVERS_PREFIX + "daqp"] + [
         s for s in available_solvers() if s != "daqp"]
@@ -83,32 +110,28 @@ def bench_mpc(exp: Experiment, solvers: list[str] | None, out: TextIO) -> list[d
         model = controller_model(model_exp)
         base = framework_settings(model_exp)
 
-        def build(solver: str) -> WalkingMpc:
-            s = base.mpc
-            settings = MpcSettings(s.horizon, s.control_moves, s.weights, s.soft_zmp,
-                                   s.slack_weight, s.slack_linear_weight, solver)
-            return WalkingMpc(model, base.control_dt, settings)
-
-        reference_mpc = build(REFERENCE_SOLVER)
+        reference_mpc = _mpc(model, base, REFERENCE_SOLVER)
         floor = _time_unconstrained(reference_mpc, cycles)
+        floor_ms = float(np.median(floor))
         _, reference = _time_cycles(reference_mpc, cycles)
         scale = max(float(np.abs(reference).max()), 1e-9)
-        rows.append(dict(model=model_name, solver="unconstrained (floor)",
-                         median_ms=float(np.median(floor)),
-                         p99_ms=float(np.percentile(floor, 99)), agreement=None))
-        for solver in names:
-            try:
-                times, inputs = _time_cycles(build(solver), cycles)
-            except SolverError as error:
-                rows.append(dict(model=model_name, solver=solver, median_ms=None,
-                                 p99_ms=None, agreement=f"failed: {error}"))
-                continue
-            rows.append(dict(model=model_name, solver=solver,
-                             median_ms=float(np.median(times)),
-                             p99_ms=float(np.percentile(times, 99)),
-                             agreement=float(np.abs(inputs - reference).max() / scale)))
-        for row in rows[-len(names) - 1:]:
-            _write_row(out, row, float(np.median(floor)))
+        row = dict(model=model_name, solver="unconstrained (floor)", median_ms=floor_ms,
+                   p99_ms=float(np.percentile(floor, 99)), agreement=None)
+        for solver in [None, *names]:
+            if solver is not None:
+                try:
+                    times, inputs = _replay_in_subprocess(model, base, solver, cycles,
+                                                          timeout_s)
+                    row = dict(model=model_name, solver=solver,
+                               median_ms=float(np.median(times)),
+                               p99_ms=float(np.percentile(times, 99)),
+                               agreement=float(np.abs(inputs - reference).max() / scale))
+                except (SolverError, TimeoutError) as error:
+                    row = dict(model=model_name, solver=solver, median_ms=None,
+                               p99_ms=None, agreement=f"failed: {error}")
+            rows.append(row)
+            _write_row(out, row, floor_ms)
+            out.flush()
         out.write(f"  ({len(cycles)} cycles; agreement: largest jerk difference over "
                   f"the walk relative to the largest jerk)\n")
     return rows

@@ -1,6 +1,7 @@
 """The ``tmh`` command line: a thin Typer layer over the harness functions."""
 
 import json
+import signal
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -25,25 +26,44 @@ def run(
     set_: Annotated[list[str], typer.Option(
         "--set", help="Override a key, e.g. --set model=lipm or --set gait.single_support_s=0.8."
     )] = [],  # noqa: B006  (typer reads the default, never mutates it)
+    jobs: Annotated[int | None, typer.Option(help="Trials at once (default: one per core).")] = None,
+    executor: Annotated[str, typer.Option(help="local (process pool) or dask.")] = "local",
+    address: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
+    force: Annotated[bool, typer.Option(help="Re-run trials the store has finished.")] = False,
 ) -> None:
     """Run an experiment; the last line printed is the run directory."""
     from harness.runner import run_experiment
 
+    if executor not in ("local", "dask"):
+        _fail(f"--executor {executor!r}: allowed: local, dask")
     try:
-        exp, _ = load_experiment(experiment, set_)
+        exp, data = load_experiment(experiment, set_)
     except ConfigError as error:
         _fail(str(error))
     toml_text = experiment.read_text()
     if set_:
         toml_text += "\n# overrides: " + " ".join(set_) + "\n"
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     try:
-        directory = run_experiment(exp, toml_text, out,
+        directory = run_experiment(exp, data, toml_text, out, jobs=jobs, executor=executor,
+                                   address=address, force=force,
                                    progress=lambda text: typer.echo(text, err=True))
-    except KeyboardInterrupt:
-        _fail("interrupted: partial trials keep their log.mcap and status.json", 130)
+    except (KeyboardInterrupt, SystemExit):
+        _fail("interrupted: finished trials are kept in the store, unfinished ones "
+              "say so in their status.json; run the same command again to resume", 130)
     metrics = json.loads((directory / "metrics.json").read_text())
-    typer.echo(json.dumps(metrics, indent=2))
+    typer.echo(json.dumps({k: v for k, v in metrics.items() if k != "results"}, indent=2))
     typer.echo(str(directory))
+
+
+@app.command()
+def inspect(log: Annotated[Path, typer.Argument(help="A trial's log.mcap.")]) -> None:
+    """Channels, message counts, time span and metadata of a log (truncated ones too)."""
+    from harness.logs import format_inspection, inspect_log
+
+    if not log.is_file():
+        _fail(f"{log}: no such file")
+    typer.echo(format_inspection(inspect_log(log)))
 
 
 @app.command()

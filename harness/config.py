@@ -73,7 +73,7 @@ class EstimatorConfig(Strict):
     """Noise model of the Kalman filter, shared by both models."""
 
     measurement_std_m: PositiveFloat = 0.02
-    jerk_std: PositiveFloat = 0.5
+    jerk_std: PositiveFloat = 0.001  # chosen by benchmarks/estimator_grid.py
     measure_zmp: bool = True
 
 
@@ -113,25 +113,24 @@ class PlantConfig(Strict):
     fall: FallConfig = FallConfig()
 
 
+class PushConfig(Strict):
+    """A horizontal force on the torso for a time window (Sect. 7.1.3)."""
+
+    start_s: NonNegativeFloat = 1.6
+    duration_s: PositiveFloat = 0.1
+    force_n: Annotated[float, Field(allow_inf_nan=False)] = 0.0
+    direction: Literal["x", "y"] = "x"
+    recovery_s: PositiveFloat | None = 3.0  # the trial ends this long after the push
+
+
 class WalkScenario(Strict):
-    """Walk straight ahead for ``n_steps`` steps and stand (Sect. 7.1.1-7.1.2)."""
+    """Walk straight ahead for ``n_steps`` steps and stand (Sect. 7.1.1-7.1.3)."""
 
     kind: Literal["walk"]
     n_steps: Annotated[int, Field(ge=0, le=1000)] = 5
     step_length_m: NonNegativeFloat = 0.8
     settle_s: NonNegativeFloat = 1.0
-
-
-class PushSearchScenario(WalkScenario):
-    """The walk with a push on the torso; bisection on its amplitude (Sect. 7.1.3)."""
-
-    kind: Literal["push_search"]
-    push_start_s: NonNegativeFloat = 1.6
-    push_duration_s: PositiveFloat = 0.1
-    push_direction: Literal["x", "y"] = "x"
-    max_force_n: PositiveFloat = 2000.0
-    resolution_n: PositiveFloat = 5.0
-    recovery_s: PositiveFloat = 3.0  # a trial succeeds if no fall until this long after the push
+    push: PushConfig | None = None
 
 
 class Obstacle(Strict):
@@ -164,11 +163,40 @@ class PathScenario(Strict):
     settle_s: NonNegativeFloat = 1.0
 
 
-Scenario = Annotated[
-    WalkScenario | PushSearchScenario | PathScenario, Field(discriminator="kind")
-]
+Scenario = Annotated[WalkScenario | PathScenario, Field(discriminator="kind")]
 
-SCENARIO_KINDS = ("walk", "push_search", "path")
+SCENARIO_KINDS = ("walk", "path")
+Model = Literal["three_mass", "lipm"]
+
+
+class SearchConfig(Strict):
+    """Bisection for the largest magnitude of a scalar key that a trial survives.
+
+    The search goes from ``low`` (which must survive) towards ``high`` (either
+    side of ``low``) until the bracket is narrower than ``resolution``; the result
+    is stored in the experiment's metrics under ``metric``.
+    """
+
+    metric: Annotated[str, Field(pattern=r"^[a-z0-9_]+$")]
+    key: str
+    low: Annotated[float, Field(allow_inf_nan=False)]
+    high: Annotated[float, Field(allow_inf_nan=False)]
+    resolution: PositiveFloat
+
+    @model_validator(mode="after")
+    def _range(self) -> "SearchConfig":
+        if self.low == self.high:
+            raise ValueError("low and high must differ")
+        return self
+
+
+class RecordingConfig(Strict):
+    """What goes into each trial's MCAP log."""
+
+    enabled: bool = True
+    plant_decimation: Annotated[int, Field(ge=1)] = 1  # physics samples per /plant message
+    flush_every_s: PositiveFloat = 1.0
+    visual: bool = True  # foxglove.SceneUpdate and FrameTransforms topics
 
 
 class Experiment(Strict):
@@ -176,13 +204,17 @@ class Experiment(Strict):
 
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
     description: str = ""
-    model: Literal["three_mass", "lipm"] = "three_mass"
+    model: Model = "three_mass"
+    compare: list[Model] | None = None  # run every listed model on identical trials
     seed: Annotated[int, Field(ge=0)] = 0
     controller: ControllerConfig = ControllerConfig()
     estimator: EstimatorConfig = EstimatorConfig()
     gait: GaitConfig = GaitConfig()
     plant: PlantConfig = PlantConfig()
     scenario: Scenario
+    search: list[SearchConfig] = []
+    sweep: dict[str, list[Any]] = {}  # dotted key -> values; the grid is their product
+    recording: RecordingConfig = RecordingConfig()
 
     @model_validator(mode="after")
     def _check_periods(self) -> "Experiment":
@@ -233,17 +265,13 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
     """A copy of ``data`` with ``--set`` overrides applied at their dotted keys."""
-    data = _deep_copy(data)
     for text in overrides:
         path, value = parse_override(text)
-        node = data
-        for part in path[:-1]:
-            child = node.setdefault(part, {})
-            if not isinstance(child, dict):
-                raise ConfigError(f"--set {text!r}: {part!r} is not a table")
-            node = child
-        node[path[-1]] = value
-    return data
+        try:
+            data = set_key(data, ".".join(path), value)
+        except ConfigError as error:
+            raise ConfigError(f"--set {text!r}: {error}") from None
+    return _deep_copy(data)
 
 
 def _deep_copy(data: Any) -> Any:
@@ -252,6 +280,48 @@ def _deep_copy(data: Any) -> Any:
     if isinstance(data, list):
         return [_deep_copy(v) for v in data]
     return data
+
+
+def set_key(data: dict, key: str, value: Any) -> dict:
+    """A copy of ``data`` with the dotted ``key`` set to ``value``."""
+    data = _deep_copy(data)
+    *path, last = key.split(".")
+    node = data
+    for part in path:
+        node = node.setdefault(part, {})
+        if not isinstance(node, dict):
+            raise ConfigError(f"{key}: {part!r} is not a table")
+    node[last] = value
+    return data
+
+
+def sweep_points(exp: Experiment) -> list[dict[str, Any]]:
+    """The grid of the experiment's sweep: one dict of dotted key -> value per point."""
+    points: list[dict[str, Any]] = [{}]
+    for key, values in exp.sweep.items():
+        points = [{**point, key: value} for point in points for value in values]
+    return points
+
+
+def trial_data(data: dict, model: str, point: dict[str, Any]) -> dict:
+    """The config dict of one trial: one model, one sweep point, no search or sweep."""
+    data = {k: v for k, v in data.items() if k not in ("compare", "search", "sweep")}
+    data["model"] = model
+    for key, value in point.items():
+        data = set_key(data, key, value)
+    return data
+
+
+def check_trials(exp: Experiment, data: dict, source: str) -> None:
+    """Validate every trial the experiment can pose (sweep points, search ends)."""
+    models = exp.compare or [exp.model]
+    for point in sweep_points(exp):
+        trial = trial_data(data, models[0], point)
+        validate_experiment(trial, f"{source} (sweep point {point})" if point else source)
+        for search in exp.search:
+            for end in (search.low, search.high):
+                validate_experiment(set_key(trial, search.key, end),
+                                    f"{source} (search {search.metric}: {search.key} = {end})")
 
 
 def validate_experiment(data: dict, source: str) -> Experiment:
@@ -277,7 +347,9 @@ def load_experiment(path: Path, overrides: list[str] = ()) -> tuple[Experiment, 
     """Load, override and validate an experiment; returns it and the raw dict."""
     data = apply_overrides(read_toml(Path(path)), list(overrides))
     source = f"{path}" + (f" (with --set {' '.join(overrides)})" if overrides else "")
-    return validate_experiment(data, source), data
+    exp = validate_experiment(data, source)
+    check_trials(exp, data, source)
+    return exp, data
 
 
 def is_multiple(value: float, period: float) -> bool:

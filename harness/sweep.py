@@ -1,51 +1,76 @@
-"""Searches over trials: bisection for the largest value a trial survives."""
+"""Searches over trials: bisection for the largest magnitude a trial survives.
 
-from collections.abc import Callable
+A search is a generator: it yields the value to try next, receives whether the
+trial at that value succeeded, and returns a :class:`BisectionResult`. The runner
+drives many such generators at once on an executor, so independent searches (one
+per model, per direction, per sweep point) run in parallel while each bisection
+stays sequential.
+"""
+
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
 
 
 @dataclass(frozen=True)
 class BisectionResult:
-    """Outcome of a bisection on a magnitude.
+    """Outcome of a bisection from ``low`` towards ``high``.
 
     Attributes:
-        limit: Largest magnitude that succeeded (within ``resolution``).
-        resolution: Width of the final bracket.
-        capped: Whether even the upper end of the range succeeded (the true limit
-            is at least ``limit``).
-        probes: Every (magnitude, succeeded) pair tried, in order.
+        limit: Farthest value from ``low`` that succeeded (None if ``low`` failed).
+        resolution: Width of the final bracket (0 when capped).
+        capped: Whether even ``high`` succeeded (the true limit is beyond it).
+        probes: Every (value, succeeded) pair tried, in order.
     """
 
-    limit: float
+    limit: float | None
     resolution: float
     capped: bool
     probes: tuple[tuple[float, bool], ...]
 
 
+def bisection(low: float, high: float, resolution: float) -> Generator[float, bool, BisectionResult]:
+    """Bisect between ``low`` (expected to succeed) and ``high``, assuming monotony.
+
+    Raises:
+        ValueError: If the range is empty or the resolution is not positive.
+    """
+    if low == high or not resolution > 0:
+        raise ValueError(f"need low != high and resolution > 0, got [{low}, {high}], {resolution}")
+    probes: list[tuple[float, bool]] = []
+
+    def record(value: float, ok: bool) -> bool:
+        probes.append((value, bool(ok)))
+        return bool(ok)
+
+    if not record(low, (yield low)):
+        return BisectionResult(None, abs(high - low), False, tuple(probes))
+    if record(high, (yield high)):
+        return BisectionResult(high, 0.0, True, tuple(probes))
+    good, bad = low, high
+    while abs(bad - good) > resolution:
+        middle = 0.5 * (good + bad)
+        if record(middle, (yield middle)):
+            good = middle
+        else:
+            bad = middle
+    return BisectionResult(good, abs(bad - good), False, tuple(probes))
+
+
 def bisect_limit(
     succeeds: Callable[[float], bool], low: float, high: float, resolution: float
 ) -> BisectionResult:
-    """Largest magnitude in [low, high] for which ``succeeds`` holds, assuming monotony.
-
-    ``low`` must succeed; if ``high`` succeeds too, the result is capped at ``high``.
+    """Run :func:`bisection` synchronously with a predicate.
 
     Raises:
         ValueError: If ``low`` already fails, or the range or resolution is empty.
     """
-    if not (high > low and resolution > 0):
-        raise ValueError(f"need high > low and resolution > 0, got [{low}, {high}], {resolution}")
-    probes: list[tuple[float, bool]] = []
-
-    def probe(value: float) -> bool:
-        ok = bool(succeeds(value))
-        probes.append((value, ok))
-        return ok
-
-    if not probe(low):
+    search = bisection(low, high, resolution)
+    value = next(search)
+    try:
+        while True:
+            value = search.send(succeeds(value))
+    except StopIteration as stop:
+        result: BisectionResult = stop.value
+    if result.limit is None:
         raise ValueError(f"the search's lower end {low} already fails")
-    if probe(high):
-        return BisectionResult(high, 0.0, True, tuple(probes))
-    while high - low > resolution:
-        middle = 0.5 * (low + high)
-        low, high = (middle, high) if probe(middle) else (low, middle)
-    return BisectionResult(low, high - low, False, tuple(probes))
+    return result

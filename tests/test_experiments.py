@@ -17,18 +17,21 @@ from harness.runner import run_experiment
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENTS = sorted((ROOT / "experiments").glob("*.toml"))
 
-#: Overrides that make each scenario kind short enough for a smoke run.
+#: Overrides that make each experiment short enough for a smoke run.
+SHORT_WALK = ["scenario.n_steps=1", "scenario.settle_s=0.2"]
 SHORT = {
-    "walk": ["scenario.n_steps=1", "scenario.settle_s=0.2"],
-    "push_search": ["scenario.n_steps=1", "scenario.max_force_n=40", "scenario.resolution_n=20",
-                    "scenario.recovery_s=0.4", "scenario.push_start_s=1.0"],
+    "walk": SHORT_WALK,
+    "search": SHORT_WALK + [
+        "scenario.push.start_s=1.0", "scenario.push.recovery_s=0.4",
+        'search=[{metric = "max_force_positive_n", key = "scenario.push.force_n", '
+        "low = 0.0, high = 40.0, resolution = 20.0}]"],
     "path": ["scenario.goal=[0.6, -0.5]", "scenario.obstacles=[]", "scenario.settle_s=0.2"],
 }
 
 
 def run(path: Path, tmp_path: Path, overrides: list[str]) -> tuple[dict, Path]:
-    exp, _ = load_experiment(path, overrides)
-    directory = run_experiment(exp, path.read_text(), tmp_path)
+    exp, data = load_experiment(path, overrides)
+    directory = run_experiment(exp, data, path.read_text(), tmp_path, jobs=1)
     return json.loads((directory / "metrics.json").read_text()), directory
 
 
@@ -36,12 +39,16 @@ def run(path: Path, tmp_path: Path, overrides: list[str]) -> tuple[dict, Path]:
 @pytest.mark.parametrize("path", EXPERIMENTS, ids=lambda p: p.stem)
 def test_smoke(path, model, tmp_path):
     exp, _ = load_experiment(path)
-    metrics, directory = run(path, tmp_path, SHORT[exp.scenario.kind] + [f"model={model}"])
+    kind = "search" if exp.search else exp.scenario.kind
+    metrics, directory = run(path, tmp_path, SHORT[kind] + [f"model={model}"])
     assert metrics["model"] == model
     for key in ("fell", "duration_s", "zmp_max_violation_m", "zmp_rms_error_m",
                 "mpc_solve_ms_median", "mpc_solve_ms_p99", "mpc_slack_active_cycles"):
         assert key in metrics
-    for log in directory.glob("trials/*/log.mcap"):
+    logs = [tmp_path / json.loads(line)["path"] / "log.mcap"
+            for line in (directory / "manifest.jsonl").read_text().splitlines()]
+    assert logs
+    for log in logs:
         with open(log, "rb") as f:
             assert make_reader(f, validate_crcs=True).get_summary().statistics.message_count > 0
 

@@ -31,7 +31,7 @@ class EstimatorSettings:
     """
 
     measurement_std: float = 0.02
-    jerk_std: float = 0.5
+    jerk_std: float = 0.001
     measure_zmp: bool = True
 
 

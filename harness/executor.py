@@ -1,0 +1,135 @@
+"""Where trials run: one ``concurrent.futures.Executor`` seam.
+
+``local`` (the default) is a process pool with one worker per core and BLAS pinned
+to one thread per worker; ``dask`` is a Dask cluster's executor (an address, or a
+local cluster started for the run). :func:`run_tasks` keeps a bounded number of
+tasks in flight and survives a worker that dies: the pool is rebuilt and the tasks
+that were in flight are submitted again (a task that kills its worker twice is
+reported as crashed), so finished work is never lost.
+"""
+
+import multiprocessing
+import os
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+#: Environment that keeps each worker's numerical libraries on one thread.
+SINGLE_THREAD_ENV = {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                                      "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS")}
+
+
+class WorkerCrashed(Exception):
+    """A task's worker process died twice while running it."""
+
+
+def default_jobs() -> int:
+    """One worker per core."""
+    return os.cpu_count() or 1
+
+
+@contextmanager
+def make_executor(kind: str = "local", jobs: int | None = None, address: str | None = None):
+    """Yield a factory of executors (a rebuilt pool after a crash comes from it)."""
+    jobs = jobs or default_jobs()
+    if kind == "local":
+        for key, value in SINGLE_THREAD_ENV.items():
+            os.environ.setdefault(key, value)  # inherited by the spawned workers
+        context = multiprocessing.get_context("spawn")
+        pools: list[ProcessPoolExecutor] = []
+
+        def factory() -> Executor:
+            pools.append(ProcessPoolExecutor(max_workers=jobs, mp_context=context))
+            return pools[-1]
+
+        try:
+            yield factory, jobs
+        finally:
+            for pool in pools:
+                pool.shutdown(wait=False, cancel_futures=True)
+    elif kind == "dask":
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise RuntimeError("the dask executor needs: pip install 'tmh[dask]'") from None
+        cluster = None
+        if address is None:
+            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, env=SINGLE_THREAD_ENV)
+        client = Client(address or cluster)
+        try:
+            yield (lambda: client.get_executor()), jobs
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    else:
+        raise ValueError(f"unknown executor {kind!r}; available: local, dask")
+
+
+@dataclass
+class _Task:
+    key: Any
+    args: tuple
+    attempts: int = 0
+
+
+def run_tasks(
+    factory: Callable[[], Executor],
+    fn: Callable[..., Any],
+    tasks: Iterator[tuple[Any, tuple]],
+    in_flight: int,
+) -> Iterator[tuple[Any, Any]]:
+    """Run ``fn(*args)`` for each ``(key, args)``; yield ``(key, result)`` as each ends.
+
+    ``tasks`` may be a generator that produces new tasks as results come back: it
+    is asked for more whenever fewer than ``in_flight`` are running, and yields None
+    when it has nothing to give until a result arrives. A result is the return
+    value, or the exception the task raised (a :class:`WorkerCrashed` if its worker
+    died twice).
+    """
+    executor = factory()
+    running: dict[Future, _Task] = {}
+    pending: list[_Task] = []
+    exhausted = False
+
+    def submit(task: _Task) -> None:
+        task.attempts += 1
+        running[executor.submit(fn, *task.args)] = task
+
+    while True:
+        while len(running) < in_flight and (pending or not exhausted):
+            if pending:
+                submit(pending.pop(0))
+                continue
+            try:
+                item = next(tasks)
+            except StopIteration:
+                exhausted = True
+                break
+            if item is None:  # nothing until a result comes back
+                break
+            submit(_Task(*item))
+        if not running:
+            return
+        done, _ = wait(list(running), return_when=FIRST_COMPLETED)
+        broken = False
+        for future in done:
+            task = running.pop(future)
+            try:
+                yield task.key, future.result()
+            except BrokenProcessPool:
+                broken = True
+                if task.attempts >= 2:
+                    yield task.key, WorkerCrashed(f"the worker running {task.key} died twice")
+                else:
+                    pending.append(task)
+            except Exception as error:  # the task's own failure is its result
+                yield task.key, error
+        if broken:  # every future of a broken pool fails: resubmit them on a new pool
+            pending.extend(running.values())
+            running.clear()
+            executor = factory()

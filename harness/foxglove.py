@@ -1,0 +1,173 @@
+"""Builders for Foxglove messages in their JSON encoding, checked against vendored schemas.
+
+Each builder returns a plain dict for ``McapRecorder.log(..., schema_name="foxglove.X")``:
+times are ``{"sec", "nsec"}``, vectors ``{x, y, z}``, quaternions ``{x, y, z, w}``, colours
+``{r, g, b, a}`` in 0..1, and every required field is present (empty lists for unused
+primitives). The schemas are Foxglove's own, from npm ``@foxglove/schemas`` (see
+``harness/schemas/README.md``).
+"""
+
+import functools
+import json
+import math
+from collections.abc import Iterable, Sequence
+from importlib.resources import files
+from typing import Any
+
+Vector = Sequence[float]  #: (x, y, z); a NumPy array works too
+Color = Sequence[float]  #: (r, g, b) or (r, g, b, a), each in 0..1
+Transform = tuple[str, str, Vector, Vector]  #: (parent, child, translation, rotation xyzw)
+
+LINE_STRIP, LINE_LOOP = 0, 1
+_DELETE_MATCHING_ID, _DELETE_ALL = 0, 1
+
+
+def _load_schemas() -> dict[str, dict]:
+    folder = files("harness") / "schemas"
+    schemas = (json.loads(p.read_text()) for p in folder.iterdir() if p.name.endswith(".json"))
+    return {schema["title"]: schema for schema in schemas}
+
+
+#: Vendored JSON schemas by Foxglove name, e.g. ``SCHEMAS["foxglove.SceneUpdate"]``.
+SCHEMAS: dict[str, dict] = _load_schemas()
+
+
+@functools.cache
+def _validator(name: str) -> Any:
+    import jsonschema  # test/CI dependency only
+
+    schema = SCHEMAS[name]
+    cls = jsonschema.validators.validator_for(schema)
+    cls.check_schema(schema)
+    return cls(schema)
+
+
+def validate(name: str, message: dict) -> None:
+    """Raise ``jsonschema.ValidationError`` unless ``message`` is a valid ``name`` message.
+
+    Needs the ``jsonschema`` package (the ``test`` extra); nothing else here does.
+    """
+    _validator(name).validate(message)
+
+
+def _time(t_s: float) -> dict:
+    sec, nsec = divmod(round(t_s * 1e9), 1_000_000_000)
+    return {"sec": int(sec), "nsec": int(nsec)}
+
+
+def timestamp(t_s: float) -> dict:
+    """A Foxglove time ``{"sec", "nsec"}`` for ``t_s`` seconds (not negative)."""
+    if t_s < 0:
+        raise ValueError(f"a Foxglove timestamp cannot be negative, got {t_s} s")
+    return _time(t_s)
+
+
+def _vector(v: Vector) -> dict:
+    x, y, z = (float(c) for c in v)
+    return {"x": x, "y": y, "z": z}
+
+
+def _quaternion(q: Vector) -> dict:
+    x, y, z, w = (float(c) for c in q)
+    return {"x": x, "y": y, "z": z, "w": w}
+
+
+def _color(c: Color) -> dict:
+    r, g, b, *a = (float(v) for v in c)
+    if len(a) > 1:
+        raise ValueError(f"a colour has 3 or 4 components, got {len(a) + 3}")
+    return {"r": r, "g": g, "b": b, "a": a[0] if a else 1.0}
+
+
+def _pose(position: Vector, rotation_xyzw: Vector = (0.0, 0.0, 0.0, 1.0)) -> dict:
+    return {"position": _vector(position), "orientation": _quaternion(rotation_xyzw)}
+
+
+def frame_transforms(t_s: float, transforms: Iterable[Transform]) -> dict:
+    """A ``foxglove.FrameTransforms``: each transform places ``child`` in ``parent`` at ``t_s``."""
+    stamp = timestamp(t_s)
+    return {"transforms": [
+        {"timestamp": stamp, "parent_frame_id": parent, "child_frame_id": child,
+         "translation": _vector(translation), "rotation": _quaternion(rotation)}
+        for parent, child, translation, rotation in transforms]}
+
+
+def deletion(t_s: float, id: str | None = None) -> dict:
+    """A ``foxglove.SceneEntityDeletion`` of entity ``id``, or of every entity if ``id`` is None."""
+    kind = _DELETE_ALL if id is None else _DELETE_MATCHING_ID
+    return {"timestamp": timestamp(t_s), "type": kind, "id": id or ""}
+
+
+def scene_update(entities: Iterable[dict], deletions: Iterable[dict] = ()) -> dict:
+    """A ``foxglove.SceneUpdate``; deletions (see ``deletion``) apply before the entities."""
+    return {"deletions": list(deletions), "entities": list(entities)}
+
+
+def scene_entity(t_s: float, frame_id: str, id: str, *, cubes: Iterable[dict] = (),
+                 spheres: Iterable[dict] = (), lines: Iterable[dict] = (),
+                 arrows: Iterable[dict] = (), lifetime_s: float = 0.0,
+                 frame_locked: bool = False) -> dict:
+    """A ``foxglove.SceneEntity`` in ``frame_id``; it replaces an earlier one with the same id.
+
+    ``lifetime_s = 0`` keeps it until replaced; ``frame_locked`` makes it follow its frame as
+    transforms arrive.
+    """
+    return {
+        "timestamp": timestamp(t_s), "frame_id": frame_id, "id": id,
+        "lifetime": _time(lifetime_s), "frame_locked": frame_locked, "metadata": [],
+        "arrows": list(arrows), "cubes": list(cubes), "spheres": list(spheres),
+        "cylinders": [], "lines": list(lines), "triangles": [], "texts": [], "models": []}
+
+
+def cube(position: Vector, size: Vector, color: Color, yaw: float = 0.0) -> dict:
+    """A ``foxglove.CubePrimitive`` centred at ``position``, full extents ``size``, turned by yaw."""
+    rotation = (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+    return {"pose": _pose(position, rotation), "size": _vector(size), "color": _color(color)}
+
+
+def sphere(position: Vector, diameter: float, color: Color) -> dict:
+    """A ``foxglove.SpherePrimitive`` centred at ``position``."""
+    d = float(diameter)
+    return {"pose": _pose(position), "size": _vector((d, d, d)), "color": _color(color)}
+
+
+def _line(kind: int, points: Iterable[Vector], color: Color, thickness: float) -> dict:
+    return {"type": kind, "pose": _pose((0.0, 0.0, 0.0)), "thickness": float(thickness),
+            "scale_invariant": False, "points": [_vector(p) for p in points],
+            "color": _color(color), "colors": [], "indices": []}
+
+
+def line_strip(points: Iterable[Vector], color: Color, thickness: float) -> dict:
+    """A ``foxglove.LinePrimitive`` through ``points`` (an open polyline), thickness in metres."""
+    return _line(LINE_STRIP, points, color, thickness)
+
+
+def line_loop(points: Iterable[Vector], color: Color, thickness: float) -> dict:
+    """A ``foxglove.LinePrimitive`` closed back to its first point (e.g. a support polygon)."""
+    return _line(LINE_LOOP, points, color, thickness)
+
+
+def _rotation_from_x(direction: Vector) -> tuple[float, float, float, float]:
+    """The shortest rotation (x, y, z, w) taking +x onto ``direction``."""
+    dx, dy, dz = (float(c) for c in direction)
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if norm == 0.0:
+        raise ValueError("an arrow needs a non-zero direction")
+    dx, dy, dz = dx / norm, dy / norm, dz / norm
+    if dx < -1.0 + 1e-12:  # opposite to +x: half a turn about z
+        return (0.0, 0.0, 1.0, 0.0)
+    x, y, z, w = 0.0, -dz, dy, 1.0 + dx  # (x̂ × d, 1 + x̂·d), then normalised
+    n = math.sqrt(y * y + z * z + w * w)
+    return (x, y / n, z / n, w / n)
+
+
+def arrow(position: Vector, direction: Vector, length: float, color: Color) -> dict:
+    """A ``foxglove.ArrowPrimitive`` from ``position`` along ``direction``, ``length`` long.
+
+    The head is a quarter of the length; the shaft is a tenth of the length wide.
+    """
+    length = float(length)
+    return {"pose": _pose(position, _rotation_from_x(direction)),
+            "shaft_length": 0.75 * length, "shaft_diameter": 0.1 * length,
+            "head_length": 0.25 * length, "head_diameter": 0.2 * length,
+            "color": _color(color)}

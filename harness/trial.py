@@ -1,0 +1,234 @@
+"""One trial on the model plant: build plant and framework from a config, loop, record, measure.
+
+A trial is an :class:`~harness.config.Experiment` with one model and no search or
+sweep. :func:`run_trial` writes ``log.mcap``, ``metrics.json`` and ``status.json``
+into the trial's directory; ``status.json`` says ``running`` while it runs, then
+``done``, or ``interrupted`` if it was stopped (a killed process leaves
+``running``, which the trial store treats as not finished).
+"""
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from harness.config import Experiment, PathScenario
+from harness.metrics import TrialTrace, trial_metrics
+from harness.provenance import provenance
+from harness.recording import McapRecorder
+from walking.control.estimator import EstimatorSettings
+from walking.control.mpc import MpcSettings, MpcWeights
+from walking.exceptions import SolverError
+from walking.framework import FrameworkSettings, WalkingFramework
+from walking.models import LipmModel, ThreeMassModel
+from walking.planning.astar import plan_path
+from walking.planning.footsteps import Footstep, plan_footsteps_along_path, plan_straight_footsteps
+from walking.planning.gait import FootGeometry, GaitPlan
+from walking.planning.grid_map import OccupancyGrid
+from walking.planning.support import distance_outside
+from walking.sim.model_plant import PLANT_MASSES, FallCriterion, ModelPlant, Push
+from walking.state_machine import PhaseTimings
+
+def plant_model(exp: Experiment) -> ThreeMassModel:
+    """The plant's three masses (legs equal: they take turns as stance and swing)."""
+    p = exp.plant
+    return ThreeMassModel(p.leg_mass_kg, p.torso_mass_kg, p.leg_mass_kg,
+                          p.leg_height_m, p.torso_height_m, p.leg_height_m)
+
+
+def controller_model(exp: Experiment) -> ThreeMassModel | LipmModel:
+    """The controller's model: the plant's masses, or the LIPM with its mass and COM height."""
+    plant = plant_model(exp)
+    if exp.model == "three_mass":
+        return plant
+    return LipmModel.matching(plant.masses, plant.heights)
+
+
+def framework_settings(exp: Experiment) -> FrameworkSettings:
+    """The walking framework's settings from the config (shared by both models)."""
+    c = exp.controller
+    mpc = MpcSettings(
+        horizon=c.horizon, control_moves=c.control_moves,
+        weights=MpcWeights(**c.weights.model_dump()), soft_zmp=c.soft_zmp,
+        slack_weight=c.slack_weight, slack_linear_weight=c.slack_linear_weight,
+        solver=c.solver)
+    e = exp.estimator
+    estimator = EstimatorSettings(e.measurement_std_m, e.jerk_std, e.measure_zmp)
+    return FrameworkSettings(control_dt=c.control_dt_s, mpc=mpc, estimator=estimator,
+                             landing_tolerance_m=c.landing_tolerance_m)
+
+
+def occupancy_grid(scenario: PathScenario) -> OccupancyGrid:
+    """The scenario's grid map with its obstacles inflated."""
+    grid = OccupancyGrid(scenario.bounds, scenario.cell_size_m, scenario.inflation)
+    for obstacle in scenario.obstacles:
+        if obstacle.radius is not None:
+            grid.add_disk(obstacle.center, obstacle.radius)
+        else:
+            grid.add_box(obstacle.center, obstacle.size)
+    return grid
+
+
+def footsteps(exp: Experiment) -> list[Footstep]:
+    """The scenario's footsteps: straight ahead, or along the A* path."""
+    s, half = exp.scenario, exp.gait.half_width_m
+    if isinstance(s, PathScenario):
+        g = exp.gait
+        clearance = s.clearance_m if s.clearance_m is not None else half + g.foot_width_m
+        path = plan_path(occupancy_grid(s).dilated(clearance), s.start, s.goal)
+        return plan_footsteps_along_path(path.waypoints, s.step_length_m, half)
+    return plan_straight_footsteps(s.n_steps, s.step_length_m, half)
+
+
+def gait_plan(exp: Experiment) -> GaitPlan:
+    """Footsteps in time, with the shared gait settings."""
+    g = exp.gait
+    plant = plant_model(exp)
+    com_height = g.com_height_m or float(plant.masses @ plant.heights / plant.total_mass)
+    return GaitPlan(
+        footsteps(exp),
+        PhaseTimings(g.initialize_s, g.single_support_s, g.double_support_s),
+        FootGeometry(g.foot_length_m, g.foot_width_m, g.zmp_scale, g.swing_height_m),
+        com_height=com_height, t_start=g.start_s)
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """What a trial leaves behind: its directory and its metrics."""
+
+    directory: Path
+    metrics: dict
+
+
+def _write_json(path: Path, data: dict) -> None:
+    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def pushes(exp: Experiment) -> tuple[Push, ...]:
+    """The scenario's push on the torso, if any."""
+    push = getattr(exp.scenario, "push", None)
+    if push is None:
+        return ()
+    force = [0.0, 0.0]
+    force[{"x": 0, "y": 1}[push.direction]] = push.force_n
+    return (Push(push.start_s, push.duration_s, (force[0], force[1])),)
+
+
+def trial_end(exp: Experiment, plan: GaitPlan) -> float:
+    """When a trial stops [s]: ``recovery_s`` after a push, else the walk's end + settle."""
+    push = getattr(exp.scenario, "push", None)
+    if push is not None and push.recovery_s is not None:
+        return push.start_s + push.duration_s + push.recovery_s
+    return plan.end_time + exp.scenario.settle_s
+
+
+def run_trial(exp: Experiment, directory: Path) -> TrialResult:
+    """Simulate one trial on the model plant, record it and measure it.
+
+    Args:
+        exp: The trial's configuration.
+        directory: Trial directory to create (log.mcap, metrics.json, status.json).
+    """
+    directory.mkdir(parents=True, exist_ok=True)
+    _write_json(directory / "status.json", {"status": "running"})
+    plan = gait_plan(exp)
+    model = controller_model(exp)
+    framework = WalkingFramework(model, plan, framework_settings(exp))
+    p = exp.plant
+    trial_pushes = pushes(exp)
+    plant = ModelPlant(plant_model(exp), p.physics_dt_s, p.noise_std_m, p.noise_clip_m,
+                       trial_pushes, exp.seed)
+    fall = FallCriterion(p.fall.zmp_margin_m, p.fall.capture_margin_m)
+    dt = exp.controller.control_dt_s
+    end = trial_end(exp, plan)
+    masses = plant.masses
+    trace, reason = TrialTrace(), None
+    with McapRecorder(directory / "log.mcap", exp.recording.flush_every_s) as recorder:
+        recorder.attach("trial.json", "application/json", exp.model_dump_json(indent=2).encode())
+        recorder.metadata("provenance", provenance(exp.seed))
+        for push in trial_pushes:
+            recorder.event(push.start_s, f"push {push.force_n} N for {push.duration_s} s")
+        obs = plant.reset(framework.initial_plant_positions())
+        last_state = None
+        try:
+            while obs.time < end - 1e-9:
+                try:
+                    jerks, tel = framework.step(obs.time, obs.measured)
+                except SolverError as error:  # the controller gave up: that is a fall
+                    reason = f"MPC failed: {error}"
+                    recorder.event(obs.time, f"fall: {reason}", "error")
+                    break
+                estimated_truth = obs.true_positions  # the state the estimate is of
+                if tel.state != last_state:
+                    recorder.event(obs.time, f"{tel.state.name} (step {tel.step})")
+                    last_state = tel.state
+                obs = plant.step(jerks.T, dt)
+                now = plan.sample(np.array([obs.time]))
+                com = masses @ obs.true_positions / masses.sum()
+                outside = distance_outside(obs.true_zmp, plan.support_polygon(obs.time))
+                _append(trace, tel, obs, now, outside, com, model, estimated_truth)
+                recorder.log("/control", tel.time, _control_message(tel))
+                recorder.log("/plant", obs.time, {
+                    "positions": obs.true_positions, "velocities": obs.true_velocities,
+                    "zmp": obs.true_zmp, "com": com, "force": obs.force,
+                    "measured": obs.measured, "zmp_outside_m": outside,
+                    "masses": list(PLANT_MASSES)})
+                pushed = any(q.start_s <= obs.time < q.start_s + q.duration_s + dt
+                             for q in trial_pushes)
+                capture = com + masses @ obs.true_velocities / masses.sum() / plan.omega
+                beyond = distance_outside(capture, plan.reach_polygon(obs.time))
+                trace.capture_outside.append(beyond)
+                reason = fall.reason(outside, beyond, pushed)
+                if reason:
+                    recorder.event(obs.time, f"fall: {reason}", "error")
+                    break
+        except BaseException as error:  # the log is closed by the recorder either way
+            stopped = isinstance(error, KeyboardInterrupt | SystemExit)
+            _write_json(directory / "status.json", {
+                "status": "interrupted" if stopped else "error",
+                "error": f"{type(error).__name__}: {error}", "time_s": obs.time})
+            raise
+    metrics = trial_metrics(trace, fell=reason is not None, fall_reason=reason)
+    metrics.update(_scenario_metrics(exp, plan, trace, reason is not None))
+    _write_json(directory / "metrics.json", metrics)
+    _write_json(directory / "status.json", {"status": "done"})
+    return TrialResult(directory, metrics)
+
+
+def _append(trace: TrialTrace, tel, obs, now, outside: float, com: np.ndarray, model,
+            estimated_truth: np.ndarray) -> None:
+    trace.time.append(obs.time)
+    trace.true_zmp.append(obs.true_zmp)
+    trace.zmp_reference.append(now.zmp[0])
+    trace.zmp_outside.append(outside)
+    trace.solve_ms.append(1e3 * float(tel.solve_time_s.sum()))
+    trace.slack.append(float(tel.slack.max()))
+    truth = np.concatenate([obs.true_positions.T, obs.true_zmp[:, None]], axis=1)
+    trace.measurement_error.append(obs.measured - truth)
+    trace.com.append(com)
+    if model.leg_indices is None:  # the LIPM's one mass is the hip (torso)
+        physical = [1]
+    else:  # model order (stance, torso, swing) to plant order (left, torso, right)
+        physical = [0, 1, 2] if tel.stance_side == 0 else [2, 1, 0]
+    trace.estimate_error.append(tel.estimated_masses - estimated_truth[physical])
+
+
+def _control_message(tel) -> dict:
+    return {name: getattr(tel, name) for name in tel.__dataclass_fields__}
+
+
+def _scenario_metrics(exp: Experiment, plan: GaitPlan, trace: TrialTrace, fell: bool) -> dict:
+    s = exp.scenario
+    if not isinstance(s, PathScenario):
+        return {}
+    grid = occupancy_grid(s)
+    g = exp.gait
+    inside = sum(grid.footprint_overlaps(f.position, f.yaw, g.foot_length_m, g.foot_width_m)
+                 for f in plan.footsteps)
+    final = np.asarray(trace.com[-1]) if trace.com else np.full(2, np.inf)
+    reached = (not fell) and float(np.linalg.norm(final - np.asarray(s.goal))) <= s.goal_tolerance_m
+    return {"reached_goal": bool(reached), "footsteps_in_obstacles": int(inside),
+            "n_footsteps": len(plan.footsteps)}
+
+

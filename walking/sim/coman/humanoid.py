@@ -1,0 +1,201 @@
+"""COMAN in MuJoCo as a simulator backend: joint targets in, sensor readings out.
+
+The joint PD runs inside MuJoCo's position actuators at the physics rate, so a
+control period is one ``mj_step(m, d, nstep=k)`` call (split in at most three
+calls when a push starts or ends inside it). Pushes act on the waist body through
+``xfrc_applied`` during a window of physics steps ``[start, start + duration)``.
+
+Observations are taken on a state made consistent by ``mj_forward`` (``mj_step``
+leaves the sensors one physics step behind the integrated state), which does not
+change the trajectory.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import mujoco
+
+from walking.exceptions import StateError
+from walking.sim.coman import constants as C
+from walking.sim.coman.model import compile_coman
+from walking.sim.coman.sensors import fallen
+
+
+@dataclass(frozen=True)
+class HumanoidObservation:
+    """Sensor readings of COMAN, and ground truth for logging and metrics.
+
+    Per-foot arrays are ordered (left, right); joint arrays follow
+    ``constants.ACTUATED_JOINTS``.
+
+    Attributes:
+        time: Simulation time [s].
+        joint_positions: Joint encoders (23,) [rad].
+        joint_velocities: Joint velocities (23,) [rad/s].
+        imu_quat: IMU frame attitude (w, x, y, z) (see
+            ``sensors.base_orientation_from_imu`` for the waist's).
+        gyro: Angular velocity in the IMU frame (3,) [rad/s].
+        accelerometer: Specific force in the IMU frame (3,) [m/s^2] (upright at
+            rest it reads +9.81 on the IMU's y axis).
+        ankle_forces: Raw ankle F/T forces (2, 3) [N], in each F/T site frame
+            (the foot's force on the sole plate: minus the ground reaction).
+        ankle_torques: Raw ankle F/T torques (2, 3) [N m] about the F/T sites.
+        true_waist_position: Ground truth: waist origin (3,) [m].
+        true_waist_quat: Ground truth: waist attitude (w, x, y, z).
+        true_com: Ground truth: whole-body COM (3,) [m].
+        true_com_velocity: Ground truth: whole-body COM velocity (3,) [m/s].
+        true_sole_positions: Ground truth: sole frames (2, 3) [m] (under the
+            ankles, on the soles' bottom faces).
+        true_ft_positions: Ground truth: ankle F/T sites (2, 3) [m].
+        true_ft_rotations: Ground truth: ankle F/T site rotations (2, 3, 3).
+        push_force: External force on the waist in the last physics step (3,) [N].
+    """
+
+    time: float
+    joint_positions: np.ndarray
+    joint_velocities: np.ndarray
+    imu_quat: np.ndarray
+    gyro: np.ndarray
+    accelerometer: np.ndarray
+    ankle_forces: np.ndarray
+    ankle_torques: np.ndarray
+    true_waist_position: np.ndarray
+    true_waist_quat: np.ndarray
+    true_com: np.ndarray
+    true_com_velocity: np.ndarray
+    true_sole_positions: np.ndarray
+    true_ft_positions: np.ndarray
+    true_ft_rotations: np.ndarray
+    push_force: np.ndarray
+
+
+def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
+    s = model.sensor(name)
+    return slice(int(s.adr[0]), int(s.adr[0] + s.dim[0]))
+
+
+class ComanHumanoid:
+    """COMAN driven by joint position targets.
+
+    Args:
+        model: A compiled COMAN model (default: :func:`compile_coman`).
+    """
+
+    def __init__(self, model: mujoco.MjModel | None = None) -> None:
+        self.model = compile_coman() if model is None else model
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._waist = m.body(C.ROOT_BODY).id
+        self._soles = [m.site(C.SOLE_SITES[s]).id for s in C.FEET]
+        self._fts = [m.site(C.FT_SITES[s]).id for s in C.FEET]
+        self._qpos = self._sensor_block(C.JOINT_POS_SENSORS)
+        self._qvel = self._sensor_block(C.JOINT_VEL_SENSORS)
+        self._quat = _sensor_slice(m, C.IMU_QUAT_SENSOR)
+        self._gyro = _sensor_slice(m, C.IMU_GYRO_SENSOR)
+        self._acc = _sensor_slice(m, C.IMU_ACC_SENSOR)
+        self._force = [_sensor_slice(m, C.FORCE_SENSORS[s]) for s in C.FEET]
+        self._torque = [_sensor_slice(m, C.TORQUE_SENSORS[s]) for s in C.FEET]
+        self._steps = 0
+        self._push: tuple[int, int, np.ndarray] | None = None
+        self._fresh = False
+
+    def _sensor_block(self, names: tuple[str, ...]) -> np.ndarray:
+        return np.array([self.model.sensor(n).adr[0] for n in names])
+
+    @property
+    def dt(self) -> float:
+        """Physics step [s]."""
+        return float(self.model.opt.timestep)
+
+    @property
+    def time(self) -> float:
+        """Simulation time [s]."""
+        return float(self.data.time)
+
+    def reset(self, keyframe: str = C.STAND_KEYFRAME) -> HumanoidObservation:
+        """Restart from a keyframe (state and actuator targets), with no push."""
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key(keyframe).id)
+        self._steps = int(round(self.data.time / self.dt))
+        self._push = None
+        self._fresh = False
+        return self.observation()
+
+    def set_push(self, start_s: float, duration_s: float, force: np.ndarray) -> None:
+        """Push the waist with a world-frame force (3,) [N] during a time window.
+
+        The window is rounded to physics steps; a later call replaces the push.
+        """
+        force = np.asarray(force, dtype=float)
+        if force.shape != (3,) or not np.all(np.isfinite(force)):
+            raise StateError(f"push force must be 3 finite numbers, got {force!r}")
+        start = int(round(start_s / self.dt))
+        self._push = (start, start + int(round(duration_s / self.dt)), force)
+
+    def push(self, force: np.ndarray, duration: float) -> None:
+        """Push the waist with ``force`` (3,) [N] from now for ``duration`` [s]."""
+        self.set_push(self._steps * self.dt, duration, force)
+
+    def step(self, joint_targets: np.ndarray, duration: float) -> HumanoidObservation:
+        """Hold joint targets (23,) [rad] for ``round(duration / dt)`` physics steps."""
+        targets = np.asarray(joint_targets, dtype=float)
+        if targets.shape != (self.model.nu,) or not np.all(np.isfinite(targets)):
+            raise StateError(
+                f"joint targets must be {self.model.nu} finite numbers, got shape "
+                f"{targets.shape}"
+            )
+        self.data.ctrl[:] = targets
+        n = max(int(round(duration / self.dt)), 1)
+        end = self._steps + n
+        cuts = [self._steps, end]
+        if self._push is not None:
+            cuts += [k for k in self._push[:2] if self._steps < k < end]
+        cuts.sort()
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            self._set_force(a)
+            mujoco.mj_step(self.model, self.data, nstep=b - a)
+        self._steps = end
+        self._fresh = False
+        return self.observation()
+
+    def _set_force(self, step: int) -> None:
+        frc = self.data.xfrc_applied[self._waist]
+        p = self._push
+        if p is not None and p[0] <= step < p[1]:
+            frc[:3] = p[2]
+        else:
+            frc[:3] = 0.0
+
+    def observation(self) -> HumanoidObservation:
+        """Sensor readings and ground truth of the current state."""
+        m, d = self.model, self.data
+        if not self._fresh:
+            mujoco.mj_forward(m, d)
+            mujoco.mj_subtreeVel(m, d)
+            self._fresh = True
+        s = d.sensordata
+        w = self._waist
+        return HumanoidObservation(
+            time=float(d.time),
+            joint_positions=s[self._qpos].copy(),
+            joint_velocities=s[self._qvel].copy(),
+            imu_quat=s[self._quat].copy(),
+            gyro=s[self._gyro].copy(),
+            accelerometer=s[self._acc].copy(),
+            ankle_forces=np.stack([s[f] for f in self._force]),
+            ankle_torques=np.stack([s[t] for t in self._torque]),
+            true_waist_position=d.xpos[w].copy(),
+            true_waist_quat=d.xquat[w].copy(),
+            true_com=d.subtree_com[w].copy(),
+            true_com_velocity=d.subtree_linvel[w].copy(),
+            true_sole_positions=d.site_xpos[self._soles].copy(),
+            true_ft_positions=d.site_xpos[self._fts].copy(),
+            true_ft_rotations=d.site_xmat[self._fts].reshape(2, 3, 3).copy(),
+            push_force=d.xfrc_applied[w, :3].copy(),
+        )
+
+    def fallen(self) -> str | None:
+        """Why the robot counts as fallen (see ``sensors.fallen``), or None."""
+        if not self._fresh:
+            self.observation()
+        return fallen(self.data)
