@@ -144,3 +144,26 @@ def _write_row(out: TextIO, row: dict, floor_ms: float) -> None:
     agreement = "" if row["agreement"] is None else f"{row['agreement']:.1e}"
     out.write(f"{row['model']:<11} {row['solver']:<16} {row['median_ms']:>10.3f} "
               f"{row['p99_ms']:>9.3f} {row['median_ms'] / floor_ms:>8.1f} {agreement:>17}\n")
+
+
+def bench_recording(exp: Experiment, out: TextIO, repeats: int = 3) -> dict:
+    """Wall time of one trial with recording on and off; prints the recording share."""
+    import tempfile
+    from pathlib import Path
+
+    from harness.trial import run_trial
+
+    walls: dict[bool, list[float]] = {True: [], False: []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(repeats):
+            for enabled in (False, True):
+                trial = exp.model_copy(update={"recording": exp.recording.model_copy(
+                    update={"enabled": enabled})})
+                start = time.perf_counter()
+                run_trial(trial, Path(tmp) / f"{enabled}-{k}")
+                walls[enabled].append(time.perf_counter() - start)
+    on, off = float(np.median(walls[True])), float(np.median(walls[False]))
+    share = (on - off) / on
+    out.write(f"trial {exp.name} ({exp.model}), median of {repeats}: recording off {off:.3f} s, "
+              f"on {on:.3f} s; recording is {100 * share:.1f} % of the trial's wall time\n")
+    return {"off_s": off, "on_s": on, "share": share}

@@ -89,17 +89,24 @@ def schema() -> None:
 
 @app.command()
 def bench(
-    what: Annotated[str, typer.Argument(help="What to measure: mpc.")] = "mpc",
+    what: Annotated[str, typer.Argument(help="What to measure: mpc or recording.")] = "mpc",
     experiment: Annotated[Path, typer.Option(help="Walk to replay.")] = Path("experiments/tracking.toml"),
     solvers: Annotated[list[str], typer.Option("--solver", help="Solvers (default: all).")] = [],  # noqa: B006
 ) -> None:
-    """Measure per-cycle MPC cost of each model and solver over a closed-loop walk."""
-    from harness.bench import bench_mpc
+    """Measure the MPC per cycle (mpc) or the share of recording in a trial (recording)."""
+    from harness.bench import bench_mpc, bench_recording
 
-    if what != "mpc":
-        _fail(f"unknown benchmark {what!r}; available: mpc")
+    if what not in ("mpc", "recording"):
+        _fail(f"unknown benchmark {what!r}; available: mpc, recording")
     try:
         exp, _ = load_experiment(experiment)
     except ConfigError as error:
         _fail(str(error))
-    bench_mpc(exp, solvers or None, out=sys.stdout)
+    if what == "mpc":
+        bench_mpc(exp, solvers or None, out=sys.stdout)
+    else:
+        bench_recording(exp, out=sys.stdout)
+
+
+if __name__ == "__main__":
+    app()

@@ -194,7 +194,7 @@ class RecordingConfig(Strict):
     """What goes into each trial's MCAP log."""
 
     enabled: bool = True
-    plant_decimation: Annotated[int, Field(ge=1)] = 1  # physics samples per /plant message
+    plant_decimation: Annotated[int, Field(ge=1)] = 10  # physics samples per /plant message
     flush_every_s: PositiveFloat = 1.0
     visual: bool = True  # foxglove.SceneUpdate and FrameTransforms topics
 

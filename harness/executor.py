@@ -4,8 +4,8 @@
 to one thread per worker; ``dask`` is a Dask cluster's executor (an address, or a
 local cluster started for the run). :func:`run_tasks` keeps a bounded number of
 tasks in flight and survives a worker that dies: the pool is rebuilt and the tasks
-that were in flight are submitted again (a task that kills its worker twice is
-reported as crashed), so finished work is never lost.
+that were in flight are rerun one at a time, which finds the one that kills its
+worker; finished work is never lost.
 """
 
 import multiprocessing
@@ -23,7 +23,7 @@ SINGLE_THREAD_ENV = {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
 
 
 class WorkerCrashed(Exception):
-    """A task's worker process died twice while running it."""
+    """A task's worker process died while it ran alone."""
 
 
 def default_jobs() -> int:
@@ -74,13 +74,13 @@ def make_executor(kind: str = "local", jobs: int | None = None, address: str | N
 class _Task:
     key: Any
     args: tuple
-    attempts: int = 0
+    suspect: bool = False  # was in flight when a worker died: rerun alone
 
 
 def run_tasks(
     factory: Callable[[], Executor],
     fn: Callable[..., Any],
-    tasks: Iterator[tuple[Any, tuple]],
+    tasks: Iterator[tuple[Any, tuple] | None],
     in_flight: int,
 ) -> Iterator[tuple[Any, Any]]:
     """Run ``fn(*args)`` for each ``(key, args)``; yield ``(key, result)`` as each ends.
@@ -88,31 +88,37 @@ def run_tasks(
     ``tasks`` may be a generator that produces new tasks as results come back: it
     is asked for more whenever fewer than ``in_flight`` are running, and yields None
     when it has nothing to give until a result arrives. A result is the return
-    value, or the exception the task raised (a :class:`WorkerCrashed` if its worker
-    died twice).
+    value, or the exception the task raised. When a worker dies, every task then in
+    flight is rerun alone on a new pool, so the one that kills its worker is found
+    (its result is a :class:`WorkerCrashed`) and the others finish normally.
     """
     executor = factory()
     running: dict[Future, _Task] = {}
     pending: list[_Task] = []
     exhausted = False
 
-    def submit(task: _Task) -> None:
-        task.attempts += 1
-        running[executor.submit(fn, *task.args)] = task
+    def fill() -> None:
+        nonlocal exhausted
+        while len(running) < in_flight and not any(t.suspect for t in running.values()):
+            if pending:
+                if pending[0].suspect and running:
+                    return  # a suspect runs alone: wait for the pool to drain
+                task = pending.pop(0)
+            elif exhausted:
+                return
+            else:
+                try:
+                    item = next(tasks)
+                except StopIteration:
+                    exhausted = True
+                    return
+                if item is None:  # nothing until a result comes back
+                    return
+                task = _Task(*item)
+            running[executor.submit(fn, *task.args)] = task
 
     while True:
-        while len(running) < in_flight and (pending or not exhausted):
-            if pending:
-                submit(pending.pop(0))
-                continue
-            try:
-                item = next(tasks)
-            except StopIteration:
-                exhausted = True
-                break
-            if item is None:  # nothing until a result comes back
-                break
-            submit(_Task(*item))
+        fill()
         if not running:
             return
         done, _ = wait(list(running), return_when=FIRST_COMPLETED)
@@ -120,16 +126,21 @@ def run_tasks(
         for future in done:
             task = running.pop(future)
             try:
-                yield task.key, future.result()
+                result = future.result()
             except BrokenProcessPool:
                 broken = True
-                if task.attempts >= 2:
-                    yield task.key, WorkerCrashed(f"the worker running {task.key} died twice")
+                if task.suspect:  # it ran alone: it is the one that kills its worker
+                    yield task.key, WorkerCrashed(f"the worker running {task.key} died")
                 else:
-                    pending.append(task)
+                    task.suspect = True
+                    pending.insert(0, task)
+                continue
             except Exception as error:  # the task's own failure is its result
-                yield task.key, error
-        if broken:  # every future of a broken pool fails: resubmit them on a new pool
-            pending.extend(running.values())
+                result = error
+            yield task.key, result
+        if broken:  # every future of a broken pool fails: rerun them alone on a new pool
+            for task in running.values():
+                task.suspect = True
+                pending.insert(0, task)
             running.clear()
             executor = factory()

@@ -1,30 +1,31 @@
-"""Builders for Foxglove messages in their JSON encoding, checked against vendored schemas.
+"""Foxglove messages in their JSON encoding, checked against Foxglove's own schemas.
 
-Each builder returns a plain dict for ``McapRecorder.log(..., schema_name="foxglove.X")``:
-times are ``{"sec", "nsec"}``, vectors ``{x, y, z}``, quaternions ``{x, y, z, w}``, colours
-``{r, g, b, a}`` in 0..1, and every required field is present (empty lists for unused
-primitives). The schemas are Foxglove's own, from npm ``@foxglove/schemas`` (see
-``harness/schemas/README.md``).
+Each builder returns a plain dict to pass to ``McapRecorder.log`` with
+``schema_name="foxglove.<Name>"``. Times are ``{"sec", "nsec"}``, vectors ``{x, y, z}``,
+quaternions ``{x, y, z, w}`` and colours ``{r, g, b, a}`` in 0..1. Every required field
+is present, with empty lists for unused primitives. The schemas are vendored from npm
+``@foxglove/schemas`` (see ``harness/schemas/README.md``).
 """
 
 import functools
 import json
 import math
 from collections.abc import Iterable, Sequence
-from importlib.resources import files
+from pathlib import Path
 from typing import Any
 
 Vector = Sequence[float]  #: (x, y, z); a NumPy array works too
 Color = Sequence[float]  #: (r, g, b) or (r, g, b, a), each in 0..1
-Transform = tuple[str, str, Vector, Vector]  #: (parent, child, translation, rotation xyzw)
+#: (parent, child, translation, rotation xyzw)
+Transform = tuple[str, str, Vector, Vector]
 
 LINE_STRIP, LINE_LOOP = 0, 1
 _DELETE_MATCHING_ID, _DELETE_ALL = 0, 1
 
 
 def _load_schemas() -> dict[str, dict]:
-    folder = files("harness") / "schemas"
-    schemas = (json.loads(p.read_text()) for p in folder.iterdir() if p.name.endswith(".json"))
+    folder = Path(__file__).with_name("schemas")
+    schemas = (json.loads(p.read_text()) for p in sorted(folder.glob("*.json")))
     return {schema["title"]: schema for schema in schemas}
 
 
@@ -43,7 +44,7 @@ def _validator(name: str) -> Any:
 
 
 def validate(name: str, message: dict) -> None:
-    """Raise ``jsonschema.ValidationError`` unless ``message`` is a valid ``name`` message.
+    """Raise ``jsonschema.ValidationError`` unless ``message`` is a valid ``name``.
 
     Needs the ``jsonschema`` package (the ``test`` extra); nothing else here does.
     """
@@ -84,45 +85,76 @@ def _pose(position: Vector, rotation_xyzw: Vector = (0.0, 0.0, 0.0, 1.0)) -> dic
 
 
 def frame_transforms(t_s: float, transforms: Iterable[Transform]) -> dict:
-    """A ``foxglove.FrameTransforms``: each transform places ``child`` in ``parent`` at ``t_s``."""
+    """A ``foxglove.FrameTransforms``, each transform placing child in parent at t_s."""
     stamp = timestamp(t_s)
-    return {"transforms": [
-        {"timestamp": stamp, "parent_frame_id": parent, "child_frame_id": child,
-         "translation": _vector(translation), "rotation": _quaternion(rotation)}
-        for parent, child, translation, rotation in transforms]}
+    return {
+        "transforms": [
+            {
+                "timestamp": stamp,
+                "parent_frame_id": parent,
+                "child_frame_id": child,
+                "translation": _vector(translation),
+                "rotation": _quaternion(rotation),
+            }
+            for parent, child, translation, rotation in transforms
+        ]
+    }
 
 
 def deletion(t_s: float, id: str | None = None) -> dict:
-    """A ``foxglove.SceneEntityDeletion`` of entity ``id``, or of every entity if ``id`` is None."""
+    """A ``foxglove.SceneEntityDeletion`` of entity ``id``, or of all if it is None."""
     kind = _DELETE_ALL if id is None else _DELETE_MATCHING_ID
     return {"timestamp": timestamp(t_s), "type": kind, "id": id or ""}
 
 
 def scene_update(entities: Iterable[dict], deletions: Iterable[dict] = ()) -> dict:
-    """A ``foxglove.SceneUpdate``; deletions (see ``deletion``) apply before the entities."""
+    """A ``foxglove.SceneUpdate``; its deletions (see ``deletion``) apply first."""
     return {"deletions": list(deletions), "entities": list(entities)}
 
 
-def scene_entity(t_s: float, frame_id: str, id: str, *, cubes: Iterable[dict] = (),
-                 spheres: Iterable[dict] = (), lines: Iterable[dict] = (),
-                 arrows: Iterable[dict] = (), lifetime_s: float = 0.0,
-                 frame_locked: bool = False) -> dict:
-    """A ``foxglove.SceneEntity`` in ``frame_id``; it replaces an earlier one with the same id.
+def scene_entity(
+    t_s: float,
+    frame_id: str,
+    id: str,
+    *,
+    cubes: Iterable[dict] = (),
+    spheres: Iterable[dict] = (),
+    lines: Iterable[dict] = (),
+    arrows: Iterable[dict] = (),
+    lifetime_s: float = 0.0,
+    frame_locked: bool = False,
+) -> dict:
+    """A ``foxglove.SceneEntity`` in ``frame_id``; it replaces one with the same id.
 
-    ``lifetime_s = 0`` keeps it until replaced; ``frame_locked`` makes it follow its frame as
-    transforms arrive.
+    ``lifetime_s = 0`` keeps it until replaced; ``frame_locked`` makes it follow its
+    frame as transforms arrive.
     """
     return {
-        "timestamp": timestamp(t_s), "frame_id": frame_id, "id": id,
-        "lifetime": _time(lifetime_s), "frame_locked": frame_locked, "metadata": [],
-        "arrows": list(arrows), "cubes": list(cubes), "spheres": list(spheres),
-        "cylinders": [], "lines": list(lines), "triangles": [], "texts": [], "models": []}
+        "timestamp": timestamp(t_s),
+        "frame_id": frame_id,
+        "id": id,
+        "lifetime": _time(lifetime_s),
+        "frame_locked": frame_locked,
+        "metadata": [],
+        "arrows": list(arrows),
+        "cubes": list(cubes),
+        "spheres": list(spheres),
+        "cylinders": [],
+        "lines": list(lines),
+        "triangles": [],
+        "texts": [],
+        "models": [],
+    }
 
 
 def cube(position: Vector, size: Vector, color: Color, yaw: float = 0.0) -> dict:
-    """A ``foxglove.CubePrimitive`` centred at ``position``, full extents ``size``, turned by yaw."""
+    """A ``foxglove.CubePrimitive``: centre, full extents, and yaw about z [rad]."""
     rotation = (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
-    return {"pose": _pose(position, rotation), "size": _vector(size), "color": _color(color)}
+    return {
+        "pose": _pose(position, rotation),
+        "size": _vector(size),
+        "color": _color(color),
+    }
 
 
 def sphere(position: Vector, diameter: float, color: Color) -> dict:
@@ -132,18 +164,25 @@ def sphere(position: Vector, diameter: float, color: Color) -> dict:
 
 
 def _line(kind: int, points: Iterable[Vector], color: Color, thickness: float) -> dict:
-    return {"type": kind, "pose": _pose((0.0, 0.0, 0.0)), "thickness": float(thickness),
-            "scale_invariant": False, "points": [_vector(p) for p in points],
-            "color": _color(color), "colors": [], "indices": []}
+    return {
+        "type": kind,
+        "pose": _pose((0.0, 0.0, 0.0)),
+        "thickness": float(thickness),
+        "scale_invariant": False,
+        "points": [_vector(p) for p in points],
+        "color": _color(color),
+        "colors": [],
+        "indices": [],
+    }
 
 
 def line_strip(points: Iterable[Vector], color: Color, thickness: float) -> dict:
-    """A ``foxglove.LinePrimitive`` through ``points`` (an open polyline), thickness in metres."""
+    """A ``foxglove.LinePrimitive`` through ``points``, open; thickness in metres."""
     return _line(LINE_STRIP, points, color, thickness)
 
 
 def line_loop(points: Iterable[Vector], color: Color, thickness: float) -> dict:
-    """A ``foxglove.LinePrimitive`` closed back to its first point (e.g. a support polygon)."""
+    """A ``foxglove.LinePrimitive`` closed back to its first point (a polygon)."""
     return _line(LINE_LOOP, points, color, thickness)
 
 
@@ -162,12 +201,16 @@ def _rotation_from_x(direction: Vector) -> tuple[float, float, float, float]:
 
 
 def arrow(position: Vector, direction: Vector, length: float, color: Color) -> dict:
-    """A ``foxglove.ArrowPrimitive`` from ``position`` along ``direction``, ``length`` long.
+    """A ``foxglove.ArrowPrimitive`` from ``position``, ``length`` along ``direction``.
 
     The head is a quarter of the length; the shaft is a tenth of the length wide.
     """
     length = float(length)
-    return {"pose": _pose(position, _rotation_from_x(direction)),
-            "shaft_length": 0.75 * length, "shaft_diameter": 0.1 * length,
-            "head_length": 0.25 * length, "head_diameter": 0.2 * length,
-            "color": _color(color)}
+    return {
+        "pose": _pose(position, _rotation_from_x(direction)),
+        "shaft_length": 0.75 * length,
+        "shaft_diameter": 0.1 * length,
+        "head_length": 0.25 * length,
+        "head_diameter": 0.2 * length,
+        "color": _color(color),
+    }

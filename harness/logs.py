@@ -1,8 +1,8 @@
 """Reading trial logs back: messages as DataFrames, and a summary for ``tmh inspect``.
 
-Both go through ``LogReader``, which reads a complete MCAP through its index with chunk CRCs
-checked, and a file cut short by a crash (no footer) by a linear scan that stops quietly at the
-cut. After a full pass it tells which of the two happened.
+Both go through ``LogReader``, which reads a complete MCAP through its index with chunk
+CRCs checked, and a file cut short by a crash (no footer) by a linear scan that stops
+quietly at the cut. After a full pass it tells which of the two happened.
 """
 
 import io
@@ -33,7 +33,7 @@ from mcap.stream_reader import CRCValidationError, StreamReader
 from mcap.summary import Summary
 
 _MAGIC = b"\x89MCAP0\r\n"
-#: What a cut or damaged file raises while being read (CRCValidationError is a ValueError).
+#: What a cut or damaged file raises when read (CRCValidationError is a ValueError).
 _READ_ERRORS = (McapError, struct.error, ValueError, zstandard.ZstdError)
 
 
@@ -49,7 +49,7 @@ class _Outcome:
 
 
 def _scan(f: io.BufferedReader, outcome: _Outcome) -> Iterator[McapRecord]:
-    """Every record from the start of ``f``, chunks opened and CRC-checked, up to a cut."""
+    """Every record from the start of ``f``, chunks opened and CRC-checked, to a cut."""
     f.seek(0)
     size = os.fstat(f.fileno()).st_size
     footer = False
@@ -66,13 +66,15 @@ def _scan(f: io.BufferedReader, outcome: _Outcome) -> Iterator[McapRecord]:
 def _indexed(f: io.BufferedReader) -> tuple[SeekingReader | None, Summary | None]:
     """The file's summary, and a CRC-checking reader to seek by its chunk index.
 
-    Both are None when the file does not end in MCAP magic or its footer or summary cannot be
-    read (a truncated file); the reader alone is None when there is no chunk index to seek by.
+    Both are None when the file does not end in MCAP magic or its footer or summary
+    cannot be read (a truncated file); the reader alone is None when there is no chunk
+    index to seek by.
     """
     try:
         f.seek(-len(_MAGIC), io.SEEK_END)
         if f.read(len(_MAGIC)) != _MAGIC:
             return None, None
+        f.seek(0)
         reader = make_reader(f, validate_crcs=True)
         summary = reader.get_summary()
     except (OSError, *_READ_ERRORS):
@@ -86,11 +88,11 @@ def _indexed(f: io.BufferedReader) -> tuple[SeekingReader | None, Summary | None
 class LogReader:
     """Reads one MCAP log, complete or truncated.
 
-    ``messages()`` yields ``(schema, channel, message)`` tuples; once it has run to the end,
-    ``truncated`` says whether the file was cut short (no footer: what was before the cut was
-    read), ``corrupt`` whether a chunk failed its CRC or could not be decoded (the read stopped
-    there), and ``error`` holds the exception that stopped the read, if any. ``summary`` is the
-    file's summary section when it has a readable one.
+    ``messages()`` yields ``(schema, channel, message)`` tuples; once it has run to the
+    end, ``truncated`` says whether the file was cut short (no footer: what was before
+    the cut was read), ``corrupt`` whether a chunk failed its CRC or could not be
+    decoded (the read stopped there), and ``error`` holds the exception that stopped the
+    read, if any. ``summary`` is the file's summary section when it has a readable one.
     """
 
     def __init__(self, path: str | os.PathLike):
@@ -101,14 +103,22 @@ class LogReader:
         self.error: Exception | None = None
 
     def _finish(self, outcome: _Outcome) -> None:
-        self.truncated, self.corrupt, self.error = outcome.truncated, outcome.corrupt, outcome.error
+        self.truncated = outcome.truncated
+        self.corrupt = outcome.corrupt
+        self.error = outcome.error
 
-    def messages(self, topics: Iterable[str] | str | None = None
-                 ) -> Iterator[tuple[Schema | None, Channel, Message]]:
-        """Messages on ``topics`` (all if None): in log-time order when the file is complete,
-        in file order up to the cut when it is not."""
+    def messages(
+        self, topics: Iterable[str] | str | None = None
+    ) -> Iterator[tuple[Schema | None, Channel, Message]]:
+        """Messages on ``topics`` (all if None).
+
+        They come in log-time order from a complete file, and in file order up to the
+        cut from a truncated one.
+        """
         self.truncated = self.corrupt = self.error = None
-        wanted = {topics} if isinstance(topics, str) else None if topics is None else set(topics)
+        if isinstance(topics, str):
+            topics = [topics]
+        wanted = None if topics is None else set(topics)
         outcome = _Outcome()
         with open(self.path, "rb") as f:
             reader, self.summary = _indexed(f)
@@ -131,7 +141,9 @@ class LogReader:
                     if channel is None:
                         outcome.corrupt = True
                         outcome.error = McapError(
-                            f"message on channel {record.channel_id} before its Channel record")
+                            f"message on channel {record.channel_id} before its "
+                            "Channel record"
+                        )
                         break
                     if wanted is None or channel.topic in wanted:
                         yield schemas.get(channel.schema_id), channel, record
@@ -149,25 +161,30 @@ class LogReader:
 
     def metadata(self) -> dict[str, dict[str, str]]:
         """Metadata records by name (up to the cut in a truncated file)."""
-        return {m.name: dict(m.metadata) for m in self._others(Metadata, "iter_metadata")}
+        return {
+            m.name: dict(m.metadata) for m in self._others(Metadata, "iter_metadata")
+        }
 
     def attachment_names(self) -> list[str]:
-        """Names of the attachments, in file order (up to the cut in a truncated file)."""
+        """Attachment names in file order (up to the cut in a truncated file)."""
         return [a.name for a in self._others(Attachment, "iter_attachments")]
 
 
 def read_log(path: str | os.PathLike, topic: str) -> pd.DataFrame:
-    """One row per JSON message on ``topic``, in log-time order, plus ``log_time_s`` [s].
+    """One row per JSON message on ``topic``, in log-time order, plus ``log_time_s``.
 
-    Nested objects become dotted columns (``com.x``); lists stay lists in object columns. A
-    truncated file gives the messages before the cut. Raises ``CorruptLogError`` if a chunk fails
-    its CRC, and ``ValueError`` if the topic is not JSON-encoded.
+    Nested objects become dotted columns (``com.x``); lists stay lists in object
+    columns. A truncated file gives the messages before the cut. Raises
+    ``CorruptLogError`` if a chunk fails its CRC, and ``ValueError`` if the topic is not
+    JSON-encoded.
     """
     reader = LogReader(path)
     rows, stamps = [], []
     for _, channel, message in reader.messages(topic):
         if channel.message_encoding != "json":
-            raise ValueError(f"{topic} is {channel.message_encoding!r}-encoded, not JSON")
+            raise ValueError(
+                f"{topic} is {channel.message_encoding!r}-encoded, not JSON"
+            )
         rows.append(json.loads(message.data))
         stamps.append(message.log_time)
     if reader.corrupt:
@@ -177,13 +194,24 @@ def read_log(path: str | os.PathLike, topic: str) -> pd.DataFrame:
     return frame.sort_values("log_time_s", kind="stable", ignore_index=True)
 
 
+def _describe(exc: Exception) -> str:
+    kind = type(exc)
+    name = (
+        kind.__name__
+        if kind.__module__ == "builtins"
+        else f"{kind.__module__}.{kind.__name__}"
+    )
+    return f"{name}: {exc}" if str(exc) else name
+
+
 def inspect_log(path: str | os.PathLike) -> dict[str, Any]:
     """What a log holds and whether it is whole.
 
     Counts come from the summary statistics when the file has them (``counts_from`` is
-    ``"statistics"``) and from the messages actually read otherwise (``"scan"``); both are
-    reported (``message_count`` vs ``messages_read``, and per channel), so a mismatch shows.
-    ``crc_ok`` is True only if a CRC-checked read of the whole file succeeded.
+    ``"statistics"``) and from the messages actually read otherwise (``"scan"``); both
+    are reported (``message_count`` vs ``messages_read``, and per channel), so a
+    mismatch shows. ``crc_ok`` is True only if a CRC-checked read of the whole file
+    succeeded.
     """
     reader = LogReader(path)
     read: Counter[int] = Counter()
@@ -204,11 +232,19 @@ def inspect_log(path: str | os.PathLike) -> dict[str, Any]:
         first, last = stats.message_start_time, stats.message_end_time
 
     def count(cid: int) -> int:
-        return stats.channel_message_counts.get(cid, 0) if stats is not None else read[cid]
+        return (
+            stats.channel_message_counts.get(cid, 0) if stats is not None else read[cid]
+        )
 
-    rows = [{"topic": topic, "schema": schema, "message_count": count(cid),
-             "messages_read": read[cid]}
-            for cid, (topic, schema) in sorted(channels.items(), key=lambda kv: kv[1][0])]
+    rows = [
+        {
+            "topic": topic,
+            "schema": schema,
+            "message_count": count(cid),
+            "messages_read": read[cid],
+        }
+        for cid, (topic, schema) in sorted(channels.items(), key=lambda kv: kv[1][0])
+    ]
     start = None if first is None else first / 1e9
     end = None if last is None else last / 1e9
     return {
@@ -216,7 +252,7 @@ def inspect_log(path: str | os.PathLike) -> dict[str, Any]:
         "size_bytes": reader.path.stat().st_size,
         "truncated": bool(reader.truncated),
         "crc_ok": not (reader.truncated or reader.corrupt),
-        "error": None if reader.error is None else f"{type(reader.error).__name__}: {reader.error}",
+        "error": None if reader.error is None else _describe(reader.error),
         "counts_from": "statistics" if stats is not None else "scan",
         "message_count": stats.message_count if stats is not None else read.total(),
         "messages_read": read.total(),
@@ -231,6 +267,7 @@ def inspect_log(path: str | os.PathLike) -> dict[str, Any]:
 
 def format_inspection(info: dict[str, Any]) -> str:
     """``inspect_log``'s result as a text block for the terminal."""
+
     def counts(stated: int, read: int) -> str:
         return f"{stated}" if stated == read else f"{stated} (read {read})"
 
@@ -240,7 +277,10 @@ def format_inspection(info: dict[str, Any]) -> str:
         status = f"CORRUPT: {info['error']}"
     else:
         status = "complete, CRCs ok"
-    lines = [f"{info['path']}  ({info['size_bytes'] / 1e3:.1f} kB)", f"status:      {status}"]
+    lines = [
+        f"{info['path']}  ({info['size_bytes'] / 1e3:.1f} kB)",
+        f"status:      {status}",
+    ]
     if info["truncated"] and info["error"]:
         lines.append(f"stopped at:  {info['error']}")
     total = counts(info["message_count"], info["messages_read"])
@@ -248,14 +288,19 @@ def format_inspection(info: dict[str, Any]) -> str:
         total += f"  <- {info['counts_from']} and messages read differ"
     lines.append(f"messages:    {total}  (counts from {info['counts_from']})")
     if info["start_s"] is not None:
-        lines.append(f"time:        {info['start_s']:.3f} .. {info['end_s']:.3f} s"
-                     f"  ({info['duration_s']:.3f} s)")
+        lines.append(
+            f"time:        {info['start_s']:.3f} .. {info['end_s']:.3f} s"
+            f"  ({info['duration_s']:.3f} s)"
+        )
     lines.append("channels:")
+    schemas = [c["schema"] or "(no schema)" for c in info["channels"]]
     width = max((len(c["topic"]) for c in info["channels"]), default=0)
-    swidth = max((len(c["schema"]) for c in info["channels"]), default=0)
-    for c in info["channels"]:
-        lines.append(f"  {c['topic']:<{width}}  {c['schema'] or '(no schema)':<{swidth}}  "
-                     f"{counts(c['message_count'], c['messages_read'])}")
+    swidth = max(map(len, schemas), default=0)
+    for c, schema in zip(info["channels"], schemas, strict=True):
+        lines.append(
+            f"  {c['topic']:<{width}}  {schema:<{swidth}}  "
+            f"{counts(c['message_count'], c['messages_read'])}"
+        )
     lines.append("metadata:" + ("" if info["metadata"] else "    (none)"))
     for name, values in info["metadata"].items():
         lines.append(f"  {name}: " + ", ".join(f"{k}={v}" for k, v in values.items()))

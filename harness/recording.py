@@ -1,7 +1,8 @@
-"""MCAP recording of a trial: one JSON-schema channel per topic, events as foxglove.Log.
+"""MCAP recording: one JSON-schema channel per topic, events as foxglove.Log.
 
-A channel's JSON schema is derived from its first message, so every topic is
-self-describing in other MCAP tools. Chunks are zstd-compressed and flushed about
+A channel's JSON schema is Foxglove's where the schema name is a Foxglove type,
+else derived from its first message, so every topic is self-describing in other
+MCAP tools. Chunks are zstd-compressed and flushed about
 every simulated second, and ``finish`` runs on exit however the trial ends, so an
 interrupted run still leaves a readable prefix.
 """
@@ -12,44 +13,41 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import orjson
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, Writer
+
+from harness.foxglove import SCHEMAS as FOXGLOVE_SCHEMAS
 
 #: Levels of foxglove.Log.
 LOG_LEVELS = {"debug": 1, "info": 2, "warning": 3, "error": 4, "fatal": 5}
 
-_TIME_SCHEMA = {
-    "type": "object",
-    "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}},
-}
-#: foxglove.Log, after foxglove-sdk ``schemas/jsonschema/Log.json`` (MIT).
-FOXGLOVE_LOG_SCHEMA = {
-    "title": "foxglove.Log",
-    "type": "object",
-    "properties": {
-        "timestamp": _TIME_SCHEMA,
-        "level": {"type": "integer", "enum": [0, 1, 2, 3, 4, 5]},
-        "message": {"type": "string"},
-        "name": {"type": "string"},
-        "file": {"type": "string"},
-        "line": {"type": "integer", "minimum": 0},
-    },
-}
+
+def _default(value: Any) -> Any:
+    """What orjson cannot write by itself: strided arrays, enums, numpy scalars."""
+    if isinstance(value, np.ndarray):
+        return np.ascontiguousarray(value) if value.dtype.kind in "fiub" else value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if hasattr(value, "name") and hasattr(value, "value"):  # enum
+        return value.name
+    raise TypeError(f"cannot record a {type(value).__name__}")
+
+
+def encode(message: dict) -> bytes:
+    """JSON bytes of a message; arrays become nested lists, NaN becomes null.
+
+    orjson writes numpy arrays directly, about ten times faster than converting them
+    to lists for the standard library, which keeps recording a small share of a
+    trial's time (``tmh bench recording``).
+    """
+    return orjson.dumps(message, default=_default,
+                        option=orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS)
 
 
 def to_jsonable(value: Any) -> Any:
-    """Numbers, lists and dicts only: arrays become nested lists, enums their names."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, (np.floating, np.integer, np.bool_)):
-        return value.item()
-    if isinstance(value, dict):
-        return {str(k): to_jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [to_jsonable(v) for v in value]
-    if hasattr(value, "name") and hasattr(value, "value"):  # enum
-        return value.name
-    return value
+    """Plain Python numbers, lists and dicts for ``value``."""
+    return json.loads(encode({"v": value}))["v"]
 
 
 def schema_of(value: Any) -> dict:
@@ -102,31 +100,31 @@ class McapRecorder:
                 topic=topic, message_encoding=MessageEncoding.JSON, schema_id=schema_id)
         return self._channels[topic]
 
-    def _write(self, channel: int, time_s: float, message: dict) -> None:
+    def _write(self, channel: int, time_s: float, data: bytes) -> None:
         self._sequence += 1
         stamp = _ns(time_s)
-        self._writer.add_message(
-            channel_id=channel, log_time=stamp, publish_time=stamp,
-            data=json.dumps(message, allow_nan=True).encode(), sequence=self._sequence)
+        self._writer.add_message(channel_id=channel, log_time=stamp, publish_time=stamp,
+                                 data=data, sequence=self._sequence)
         if time_s - self._last_flush >= self._flush_every:
             self._writer.flush()
             self._last_flush = time_s
 
     def log(self, topic: str, time_s: float, message: dict, schema_name: str | None = None) -> None:
         """Record a message at simulated time ``time_s`` [s] on ``topic``."""
-        message = to_jsonable(message)
+        data = encode(message)
         if topic not in self._channels:
             name = schema_name or "tmh." + topic.strip("/").replace("/", ".")
-            self._channel(topic, name, {"title": name, **schema_of(message)})
-        self._write(self._channels[topic], time_s, message)
+            schema = FOXGLOVE_SCHEMAS.get(name) or {"title": name, **schema_of(json.loads(data))}
+            self._channel(topic, name, schema)
+        self._write(self._channels[topic], time_s, data)
 
     def event(self, time_s: float, text: str, level: str = "info") -> None:
         """Record an event (phase change, push, fall) as a foxglove.Log on /events."""
-        channel = self._channel("/events", "foxglove.Log", FOXGLOVE_LOG_SCHEMA)
+        channel = self._channel("/events", "foxglove.Log", FOXGLOVE_SCHEMAS["foxglove.Log"])
         sec, nsec = divmod(_ns(time_s), 1_000_000_000)
-        self._write(channel, time_s, {
+        self._write(channel, time_s, encode({
             "timestamp": {"sec": sec, "nsec": nsec}, "level": LOG_LEVELS[level],
-            "message": text, "name": "tmh", "file": "", "line": 0})
+            "message": text, "name": "tmh", "file": "", "line": 0}))
 
     def attach(self, name: str, media_type: str, data: bytes) -> None:
         """Store a file (the resolved config, the experiment TOML) in the log."""

@@ -16,7 +16,7 @@ import numpy as np
 from harness.config import Experiment, PathScenario
 from harness.metrics import TrialTrace, trial_metrics
 from harness.provenance import provenance
-from harness.recording import McapRecorder
+from harness.trial_log import TrialLog
 from walking.control.estimator import EstimatorSettings
 from walking.control.mpc import MpcSettings, MpcWeights
 from walking.exceptions import SolverError
@@ -27,7 +27,7 @@ from walking.planning.footsteps import Footstep, plan_footsteps_along_path, plan
 from walking.planning.gait import FootGeometry, GaitPlan
 from walking.planning.grid_map import OccupancyGrid
 from walking.planning.support import distance_outside
-from walking.sim.model_plant import PLANT_MASSES, FallCriterion, ModelPlant, Push
+from walking.sim.model_plant import FallCriterion, ModelPlant, Push
 from walking.state_machine import PhaseTimings
 
 def plant_model(exp: Experiment) -> ThreeMassModel:
@@ -144,45 +144,36 @@ def run_trial(exp: Experiment, directory: Path) -> TrialResult:
     end = trial_end(exp, plan)
     masses = plant.masses
     trace, reason = TrialTrace(), None
-    with McapRecorder(directory / "log.mcap", exp.recording.flush_every_s) as recorder:
-        recorder.attach("trial.json", "application/json", exp.model_dump_json(indent=2).encode())
-        recorder.metadata("provenance", provenance(exp.seed))
-        for push in trial_pushes:
-            recorder.event(push.start_s, f"push {push.force_n} N for {push.duration_s} s")
+    decimation = exp.recording.plant_decimation
+    with TrialLog(exp, directory / "log.mcap", plan, plant.model.heights) as log:
+        log.start(exp, provenance(exp.seed), trial_pushes)
         obs = plant.reset(framework.initial_plant_positions())
-        last_state = None
         try:
             while obs.time < end - 1e-9:
                 try:
                     jerks, tel = framework.step(obs.time, obs.measured)
                 except SolverError as error:  # the controller gave up: that is a fall
                     reason = f"MPC failed: {error}"
-                    recorder.event(obs.time, f"fall: {reason}", "error")
+                    log.event(obs.time, f"fall: {reason}", "error")
                     break
                 estimated_truth = obs.true_positions  # the state the estimate is of
-                if tel.state != last_state:
-                    recorder.event(obs.time, f"{tel.state.name} (step {tel.step})")
-                    last_state = tel.state
-                obs = plant.step(jerks.T, dt)
+                obs = plant.step(jerks.T, dt, sample_every=decimation)
                 now = plan.sample(np.array([obs.time]))
                 com = masses @ obs.true_positions / masses.sum()
                 outside = distance_outside(obs.true_zmp, plan.support_polygon(obs.time))
-                _append(trace, tel, obs, now, outside, com, model, estimated_truth)
-                recorder.log("/control", tel.time, _control_message(tel))
-                recorder.log("/plant", obs.time, {
-                    "positions": obs.true_positions, "velocities": obs.true_velocities,
-                    "zmp": obs.true_zmp, "com": com, "force": obs.force,
-                    "measured": obs.measured, "zmp_outside_m": outside,
-                    "masses": list(PLANT_MASSES)})
                 pushed = any(q.start_s <= obs.time < q.start_s + q.duration_s + dt
                              for q in trial_pushes)
+                log.cycle(tel, obs, plant.samples, com, outside, bool(obs.force.any()))
+                _append(trace, tel, obs, now, outside, com, model, estimated_truth)
                 capture = com + masses @ obs.true_velocities / masses.sum() / plan.omega
                 beyond = distance_outside(capture, plan.reach_polygon(obs.time))
                 trace.capture_outside.append(beyond)
                 reason = fall.reason(outside, beyond, pushed)
                 if reason:
-                    recorder.event(obs.time, f"fall: {reason}", "error")
+                    log.event(obs.time, f"fall: {reason}", "error")
                     break
+            if isinstance(exp.scenario, PathScenario) and reason is None:
+                log.event(obs.time, "walk complete")
         except BaseException as error:  # the log is closed by the recorder either way
             stopped = isinstance(error, KeyboardInterrupt | SystemExit)
             _write_json(directory / "status.json", {
@@ -212,10 +203,6 @@ def _append(trace: TrialTrace, tel, obs, now, outside: float, com: np.ndarray, m
     else:  # model order (stance, torso, swing) to plant order (left, torso, right)
         physical = [0, 1, 2] if tel.stance_side == 0 else [2, 1, 0]
     trace.estimate_error.append(tel.estimated_masses - estimated_truth[physical])
-
-
-def _control_message(tel) -> dict:
-    return {name: getattr(tel, name) for name in tel.__dataclass_fields__}
 
 
 def _scenario_metrics(exp: Experiment, plan: GaitPlan, trace: TrialTrace, fell: bool) -> dict:

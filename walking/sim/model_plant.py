@@ -90,6 +90,8 @@ class ModelPlant:
     _state: np.ndarray = field(init=False, repr=False)  # (derivative, mass, plane)
     _rng: np.random.Generator = field(init=False, repr=False)
     time: float = field(init=False, default=0.0)
+    samples: list[dict] = field(init=False, default_factory=list)
+    _ticks: int = field(init=False, default=0)
 
     def __post_init__(self) -> None:
         m = self.model
@@ -116,16 +118,22 @@ class ModelPlant:
         self._state = np.zeros((3, 3, 2))
         self._state[0] = positions
         self._rng = np.random.default_rng(self.seed)
-        self.time = 0.0
+        self.time, self._ticks, self.samples = 0.0, 0, []
         return self._observe(np.zeros(2))
 
-    def step(self, jerks: np.ndarray, duration: float) -> PlantObservation:
-        """Apply constant jerks (3 masses, 2 planes) [m/s^3] for ``duration`` [s]."""
+    def step(self, jerks: np.ndarray, duration: float, sample_every: int = 0) -> PlantObservation:
+        """Apply constant jerks (3 masses, 2 planes) [m/s^3] for ``duration`` [s].
+
+        With ``sample_every = k > 0``, every k-th physics sample of the period is kept
+        in :attr:`samples` (a list of dicts: time, positions, velocities,
+        accelerations, zmp, force), for logging at the physics rate.
+        """
         n = max(int(round(duration / self.physics_dt)), 1)
         h = duration / n
         jerks = np.asarray(jerks, dtype=float)
         force = np.zeros(2)
-        for _ in range(n):
+        self.samples = []
+        for i in range(n):
             force = self._force(self.time)
             offset = np.zeros((3, 2))
             offset[1] = force / self._masses[1]
@@ -137,7 +145,19 @@ class ModelPlant:
                 a + h * jerks,
             ])
             self.time = round(self.time + h, 12)
+            if sample_every and (self._ticks + i + 1) % sample_every == 0:
+                self.samples.append(self._sample())
+        self._ticks += n
         return self._observe(self._force(self.time))
+
+    def _sample(self) -> dict:
+        c, v, a = self._state
+        force = self._force(self.time)
+        acc = a.copy()
+        acc[1] += force / self._masses[1]
+        return {"time": self.time, "positions": c.copy(), "velocities": v.copy(),
+                "accelerations": acc, "zmp": zmp_of_masses(self._masses, c, acc, self._heights),
+                "force": force}
 
     def _force(self, t: float) -> np.ndarray:
         return sum((p.force_at(t) for p in self.pushes), np.zeros(2))

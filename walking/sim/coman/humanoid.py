@@ -12,9 +12,8 @@ change the trajectory.
 
 from dataclasses import dataclass
 
-import numpy as np
-
 import mujoco
+import numpy as np
 
 from walking.exceptions import StateError
 from walking.sim.coman import constants as C

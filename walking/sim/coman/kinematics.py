@@ -141,10 +141,11 @@ def leg_fk(side: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def sole_to_ankle(side: str, sole_position: np.ndarray,
                   foot_rotation: np.ndarray | None = None) -> np.ndarray:
-    """Ankle centre (3,) for a sole frame at ``sole_position`` (foot flat by default)."""
+    """Ankle centre (3,) for a sole frame at ``sole_position`` (default: foot flat)."""
     g = leg_geometry(side)
     R = np.eye(3) if foot_rotation is None else np.asarray(foot_rotation, dtype=float)
-    return np.asarray(sole_position, dtype=float) + R @ np.array([0.0, 0.0, g.ankle_to_sole])
+    up = np.array([0.0, 0.0, g.ankle_to_sole])
+    return np.asarray(sole_position, dtype=float) + R @ up
 
 
 def solve_leg(side: str, ankle_position: np.ndarray, foot_yaw: float = 0.0, *,
@@ -164,14 +165,15 @@ def solve_leg(side: str, ankle_position: np.ndarray, foot_yaw: float = 0.0, *,
     """
     g = leg_geometry(side)
     R_f = rot_z(foot_yaw) if foot_rotation is None else np.asarray(foot_rotation, float)
-    r = R_f.T @ (g.hip - np.asarray(ankle_position, dtype=float))  # hip seen from the foot
+    # The hip seen from the foot frame.
+    r = R_f.T @ (g.hip - np.asarray(ankle_position, dtype=float))
     t, s = g.thigh, g.shank
     cos_knee = (r @ r - t * t - s * s) / (2.0 * t * s)
-    reachable = -1.0 <= cos_knee <= 1.0
+    reachable = bool(-1.0 <= cos_knee <= 1.0)
     q4 = math.acos(min(max(cos_knee, -1.0), 1.0))
     vx, vz = -t * math.sin(q4), s + t * math.cos(q4)  # hip in the shank frame (y = 0)
     sin_roll = r[1] / vz
-    reachable = reachable and abs(sin_roll) <= 1.0
+    reachable = bool(reachable and abs(sin_roll) <= 1.0)
     q5 = math.asin(min(max(sin_roll, -1.0), 1.0))
     q6 = math.atan2(vx, vz * math.cos(q5)) - math.atan2(r[0], r[2])
     R_hip = R_f @ rot_y(-q6) @ rot_x(-q5) @ rot_y(-q4)

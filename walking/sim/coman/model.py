@@ -17,9 +17,8 @@ visual, so a render looks like a robot. The figures used by the physics and the
 controller live here as module constants.
 """
 
-import numpy as np
-
 import mujoco
+import numpy as np
 
 from walking.sim.coman import constants as C
 from walking.sim.coman.figures import (
@@ -154,7 +153,8 @@ def _add_subtree(body: mujoco.MjsBody, link: str, pos: np.ndarray, rot: np.ndarr
             if row.name in C.JOINT_INDEX:
                 child.add_joint(
                     name=row.name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=row.axis,
-                    range=[row.lower, row.upper], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                    range=[row.lower, row.upper],
+                    limited=mujoco.mjtLimited.mjLIMITED_TRUE,
                     armature=ARMATURE, damping=JOINT_DAMPING,
                 )
             _add_link_visual(child, row.child)
@@ -227,7 +227,8 @@ def build_coman(floor: bool = True) -> mujoco.MjSpec:
     if floor:
         spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
                          builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-                         rgb1=[0.2, 0.3, 0.4], rgb2=[0.1, 0.2, 0.3], width=512, height=512)
+                         rgb1=[0.2, 0.3, 0.4], rgb2=[0.1, 0.2, 0.3], width=512,
+                         height=512)
         mat = spec.add_material(name="grid", texrepeat=[1, 1], texuniform=True,
                                 reflectance=0.1)
         mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
@@ -251,7 +252,8 @@ def build_coman(floor: bool = True) -> mujoco.MjSpec:
         leg = name in C.LEG_JOINTS["left"] or name in C.LEG_JOINTS["right"]
         act = spec.add_actuator(name=name, target=name,
                                 trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_position(kp=LEG_KP if leg else UPPER_KP, kv=LEG_KV if leg else UPPER_KV)
+        kp, kv = (LEG_KP, LEG_KV) if leg else (UPPER_KP, UPPER_KV)
+        act.set_to_position(kp=kp, kv=kv)
         act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.ctrlrange = [row.lower, row.upper]
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
@@ -276,7 +278,8 @@ def build_coman(floor: bool = True) -> mujoco.MjSpec:
 
     q = stand_joint_angles()
     spec.add_key(name=C.STAND_KEYFRAME,
-                 qpos=[0.0, 0.0, STAND_WAIST_HEIGHT, 1.0, 0.0, 0.0, 0.0, *q], ctrl=list(q))
+                 qpos=[0.0, 0.0, STAND_WAIST_HEIGHT, 1.0, 0.0, 0.0, 0.0, *q],
+                 ctrl=list(q))
     return spec
 
 

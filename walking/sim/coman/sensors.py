@@ -17,11 +17,16 @@ of the measured leg joints and the IMU attitude, relative to the waist origin).
 
 import math
 
+import mujoco
 import numpy as np
 
-import mujoco
-
-from walking.sim.coman.constants import FEET, LEG_SLICES, ROOT_BODY, SOLE_GEOMS, SOLE_SITES
+from walking.sim.coman.constants import (
+    FEET,
+    LEG_SLICES,
+    ROOT_BODY,
+    SOLE_GEOMS,
+    SOLE_SITES,
+)
 from walking.sim.coman.figures import joint_table, matrix_to_quat, quat_to_matrix
 from walking.sim.coman.kinematics import leg_fk, leg_geometry
 from walking.sim.coman.model import STAND_WAIST_HEIGHT
@@ -53,8 +58,9 @@ def foot_cop(force: np.ndarray, torque: np.ndarray, height: float = FT_HEIGHT
     return np.array([-(ty + height * fx) / fz, (tx - height * fy) / fz, -height])
 
 
-def zmp_from_wrenches(forces: np.ndarray, torques: np.ndarray, site_positions: np.ndarray,
-                      site_rotations: np.ndarray, threshold: float = CONTACT_THRESHOLD,
+def zmp_from_wrenches(forces: np.ndarray, torques: np.ndarray,
+                      site_positions: np.ndarray, site_rotations: np.ndarray,
+                      threshold: float = CONTACT_THRESHOLD,
                       height: float = FT_HEIGHT) -> np.ndarray:
     """ZMP (3,) from both feet's F/T readings and site poses (any common frame).
 
@@ -130,16 +136,18 @@ def base_orientation_from_imu(quat_imu: np.ndarray) -> np.ndarray:
 
 def tilt_of(rotation: np.ndarray) -> float:
     """Angle [rad] between a frame's z axis and the world vertical."""
-    return math.acos(min(max(float(np.asarray(rotation).reshape(3, 3)[2, 2]), -1.0), 1.0))
+    cos = float(np.asarray(rotation).reshape(3, 3)[2, 2])
+    return math.acos(min(max(cos, -1.0), 1.0))
 
 
 def fallen(data, stand_height: float | None = None) -> str | None:
     """Why the robot in ``data`` (an ``MjData`` of COMAN) counts as fallen, or None.
 
     Criteria: the waist origin below ``FALL_HEIGHT_FRACTION`` of ``stand_height``
-    above the lower sole frame (so terrain height does not matter); the waist tilted more than ``FALL_TILT``; or any
-    contact of a robot geom other than a sole (which needs shapes other than the
-    soles to collide; in the default model only the soles do).
+    above the lower sole frame (so terrain height does not matter); the waist
+    tilted more than ``FALL_TILT``; or any contact of a robot geom other than a
+    sole (which needs shapes other than the soles to collide; in the default
+    model only the soles do).
 
     Args:
         data: The simulation state (its ``model`` attribute names the geoms).

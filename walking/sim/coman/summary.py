@@ -85,7 +85,7 @@ def robot_summary(model: mujoco.MjModel, keyframe: str = C.STAND_KEYFRAME) -> di
 
 def three_mass_model(model: mujoco.MjModel, keyframe: str = C.STAND_KEYFRAME
                      ) -> ThreeMassModel:
-    """The three-mass model of COMAN in a keyframe pose (legs from the hip pitch down)."""
+    """COMAN's three-mass model in a keyframe pose (legs from the hip pitch down)."""
     p = robot_summary(model, keyframe)["three_mass"]
     return ThreeMassModel(m_stance=p["m_stance"], m_torso=p["m_torso"],
                           m_swing=p["m_swing"], z_stance=p["z_stance"],

@@ -1,0 +1,110 @@
+"""What a model-plant trial writes to its MCAP log, topic by topic.
+
+- ``/control`` every control cycle: the framework's whole :class:`Telemetry`.
+- ``/plant`` every ``recording.plant_decimation`` physics samples: the plant's true
+  masses, ZMP, COM and external force; every cycle also its raw measurements.
+- ``/events`` (``foxglove.Log``): phase changes, pushes, falls, the goal reached.
+- ``/scene`` (``foxglove.SceneUpdate``): the footsteps and obstacles once, then each
+  cycle the support polygon, the ZMP, the COM and a push arrow while a push acts.
+- ``/tf`` (``foxglove.FrameTransforms``): ``world`` to each mass, each cycle.
+
+Opening the log in Foxglove's 3D panel with ``world`` as display frame shows the run.
+"""
+
+from pathlib import Path
+
+import numpy as np
+
+from harness import foxglove as fg
+from harness.config import Experiment, PathScenario
+from harness.recording import McapRecorder
+from walking.planning.gait import GaitPlan
+from walking.sim.model_plant import PLANT_MASSES, PlantObservation, Push
+
+FOOT_COLOR = (0.2, 0.4, 0.9, 0.6)
+OBSTACLE_COLOR = (0.5, 0.5, 0.5, 0.8)
+POLYGON_COLOR = (0.1, 0.7, 0.2, 1.0)
+ZMP_COLOR = (0.9, 0.1, 0.1, 1.0)
+COM_COLOR = (0.1, 0.1, 0.9, 1.0)
+PUSH_COLOR = (1.0, 0.5, 0.0, 1.0)
+
+
+class TrialLog:
+    """A trial's MCAP log, or nothing at all when ``recording.enabled`` is false."""
+
+    def __init__(self, exp: Experiment, path: Path, plan: GaitPlan, heights: np.ndarray):
+        """Open the log and write what is known before the first cycle."""
+        self._recorder = (McapRecorder(path, exp.recording.flush_every_s)
+                          if exp.recording.enabled else None)
+        self._visual = exp.recording.visual
+        self._plan, self._heights = plan, heights
+        self._last_state = None
+
+    def __enter__(self) -> "TrialLog":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._recorder is not None:
+            self._recorder.finish()
+
+    def start(self, exp: Experiment, provenance: dict, pushes: tuple[Push, ...]) -> None:
+        """The trial config and provenance, the pushes, and the static scene."""
+        rec = self._recorder
+        if rec is None:
+            return
+        rec.attach("trial.json", "application/json", exp.model_dump_json(indent=2).encode())
+        rec.metadata("provenance", provenance)
+        for push in pushes:
+            rec.event(push.start_s, f"push start: {push.force_n} N for {push.duration_s} s")
+            rec.event(push.start_s + push.duration_s, "push end")
+        if self._visual:
+            foot = self._plan.foot
+            cubes = [fg.cube((f.x, f.y, 0.005), (foot.length, foot.width, 0.01), FOOT_COLOR, f.yaw)
+                     for f in self._plan.footsteps]
+            if isinstance(exp.scenario, PathScenario):
+                for o in exp.scenario.obstacles:
+                    size = o.size or (2 * o.radius, 2 * o.radius)
+                    cubes.append(fg.cube((*o.center, 0.15), (*size, 0.3), OBSTACLE_COLOR))
+            rec.log("/scene", 0.0, fg.scene_update(
+                [fg.scene_entity(0.0, "world", "plan", cubes=cubes)]), "foxglove.SceneUpdate")
+
+    def event(self, time_s: float, text: str, level: str = "info") -> None:
+        """An event on /events."""
+        if self._recorder is not None:
+            self._recorder.event(time_s, text, level)
+
+    def cycle(self, tel, obs: PlantObservation, samples: list[dict], com: np.ndarray,
+              zmp_outside: float, pushing: bool) -> None:
+        """Everything of one control cycle."""
+        rec = self._recorder
+        if rec is None:
+            return
+        if tel.state != self._last_state:
+            rec.event(tel.time, f"{tel.state.name} (step {tel.step})")
+            self._last_state = tel.state
+        rec.log("/control", tel.time, {name: getattr(tel, name)
+                                       for name in tel.__dataclass_fields__})
+        for sample in samples:
+            rec.log("/plant", sample["time"], {**sample, "masses": list(PLANT_MASSES)})
+        rec.log("/plant/sensors", obs.time, {"measured": obs.measured, "com": com,
+                                             "zmp_outside_m": zmp_outside})
+        if self._visual:
+            self._visuals(obs, com, pushing)
+
+    def _visuals(self, obs: PlantObservation, com: np.ndarray, pushing: bool) -> None:
+        t, rec = obs.time, self._recorder
+        polygon = [(*p, 0.002) for p in self._plan.support_polygon(t)]
+        arrows = []
+        if pushing:
+            force = np.array([*obs.force, 0.0])
+            torso = (*obs.true_positions[1], self._heights[1])
+            arrows.append(fg.arrow(torso, force, 0.002 * float(np.linalg.norm(force)), PUSH_COLOR))
+        entity = fg.scene_entity(
+            t, "world", "live", lines=[fg.line_loop(polygon, POLYGON_COLOR, 0.005)],
+            spheres=[fg.sphere((*obs.true_zmp, 0.0), 0.03, ZMP_COLOR),
+                     fg.sphere((*com, 0.0), 0.03, COM_COLOR)],
+            arrows=arrows)
+        rec.log("/scene", t, fg.scene_update([entity]), "foxglove.SceneUpdate")
+        rec.log("/tf", t, fg.frame_transforms(t, [
+            ("world", name, (*obs.true_positions[k], self._heights[k]), (0.0, 0.0, 0.0, 1.0))
+            for k, name in enumerate(PLANT_MASSES)]), "foxglove.FrameTransforms")
