@@ -11,7 +11,15 @@ import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    ValidationError,
+    model_validator,
+)
 
 from walking.control.qp import available_solvers, is_known_solver
 
@@ -99,7 +107,7 @@ class FallConfig(Strict):
     capture_margin_m: PositiveFloat = 0.2
 
 
-class PlantConfig(Strict):
+class ModelPlantConfig(Strict):
     """The paper's Sect. 7.1 plant: the three-mass model itself (Table 1 defaults)."""
 
     kind: Literal["model"] = "model"
@@ -111,6 +119,24 @@ class PlantConfig(Strict):
     noise_std_m: NonNegativeFloat = 0.0
     noise_clip_m: PositiveFloat = 0.05
     fall: FallConfig = FallConfig()
+
+
+class HumanoidConfig(Strict):
+    """The MuJoCo COMAN (Sect. 7.2). Settings are added by the humanoid backend."""
+
+    kind: Literal["humanoid"]
+    physics_dt_s: PositiveFloat = 0.001
+
+
+def _plant_kind(value: Any) -> str:
+    """The plant's ``kind``; a table without one is the model plant."""
+    return value.get("kind", "model") if isinstance(value, dict) else value.kind
+
+
+PlantConfig = Annotated[
+    Annotated[ModelPlantConfig, Tag("model")] | Annotated[HumanoidConfig, Tag("humanoid")],
+    Discriminator(_plant_kind),
+]
 
 
 class PushConfig(Strict):
@@ -166,6 +192,7 @@ class PathScenario(Strict):
 Scenario = Annotated[WalkScenario | PathScenario, Field(discriminator="kind")]
 
 SCENARIO_KINDS = ("walk", "path")
+UNION_TAGS = {"scenario": SCENARIO_KINDS, "plant": ("model", "humanoid")}
 Model = Literal["three_mass", "lipm"]
 
 
@@ -210,7 +237,7 @@ class Experiment(Strict):
     controller: ControllerConfig = ControllerConfig()
     estimator: EstimatorConfig = EstimatorConfig()
     gait: GaitConfig = GaitConfig()
-    plant: PlantConfig = PlantConfig()
+    plant: PlantConfig = ModelPlantConfig()
     scenario: Scenario
     search: list[SearchConfig] = []
     sweep: dict[str, list[Any]] = {}  # dotted key -> values; the grid is their product
@@ -239,7 +266,7 @@ def _format_errors(source: str, error: ValidationError) -> str:
         parts = [str(p) for p in item["loc"] if not str(p).startswith(("function-", "tagged-"))]
         # a discriminated union puts its tag in the path: scenario.walk.n_steps
         parts = [p for k, p in enumerate(parts)
-                 if not (k and parts[k - 1] == "scenario" and p in SCENARIO_KINDS)]
+                 if not (k and p in UNION_TAGS.get(parts[k - 1], ()))]
         loc = ".".join(parts)
         where = loc or "(top level)"
         value = item.get("input")

@@ -124,12 +124,21 @@ def trial_end(exp: Experiment, plan: GaitPlan) -> float:
 
 
 def run_trial(exp: Experiment, directory: Path) -> TrialResult:
-    """Simulate one trial on the model plant, record it and measure it.
+    """Simulate one trial, record it and measure it.
 
     Args:
         exp: The trial's configuration.
         directory: Trial directory to create (log.mcap, metrics.json, status.json).
     """
+    if exp.plant.kind == "humanoid":
+        from harness.humanoid_trial import run_humanoid_trial  # imports mujoco
+
+        return run_humanoid_trial(exp, directory)
+    return run_model_plant_trial(exp, directory)
+
+
+def run_model_plant_trial(exp: Experiment, directory: Path) -> TrialResult:
+    """One trial on the model plant (see :func:`run_trial`)."""
     directory.mkdir(parents=True, exist_ok=True)
     _write_json(directory / "status.json", {"status": "running"})
     plan = gait_plan(exp)

@@ -71,3 +71,9 @@ def test_overrides_are_typed_and_validated(tmp_path):
         load_experiment(path, ["model"])
     with pytest.raises(ConfigError, match="--set"):
         load_experiment(path, ["controller.horizon=-3"])
+
+
+def test_plant_union_errors_name_the_plain_key(tmp_path):
+    path = write(tmp_path, MINIMAL + "[plant]\nnoise_std_m = -1\n")
+    with pytest.raises(ConfigError, match=r"  plant\.noise_std_m: "):
+        load_experiment(path)
