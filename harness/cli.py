@@ -67,6 +67,41 @@ def inspect(log: Annotated[Path, typer.Argument(help="A trial's log.mcap.")]) ->
 
 
 @app.command()
+def baseline(
+    suite: Annotated[Path, typer.Option(help="Suite of experiments to run.")] = Path(
+        "reports/baseline/suite.toml"),
+    out: Annotated[Path, typer.Option(help="Where the baseline metrics go.")] = Path(
+        "reports/baseline"),
+    runs: Annotated[Path, typer.Option(help="Root directory of the runs.")] = Path("runs"),
+    jobs: Annotated[int | None, typer.Option(help="Trials at once.")] = None,
+) -> None:
+    """Run the baseline suite and store its metrics (the only way baselines are made)."""
+    from harness.baseline import run_suite, write_baseline
+
+    try:
+        directories = run_suite(suite, runs, jobs, progress=lambda t: typer.echo(t, err=True))
+    except ConfigError as error:
+        _fail(str(error))
+    for path in write_baseline(directories, out, " ".join(sys.argv)):
+        typer.echo(str(path))
+
+
+@app.command()
+def compare(
+    run_dirs: Annotated[list[Path], typer.Argument(help="Run directories to check.")],
+    baseline: Annotated[Path, typer.Option(help="Stored baseline.")] = Path("reports/baseline"),
+    all_rows: Annotated[bool, typer.Option("--all", help="Show every metric.")] = False,
+) -> None:
+    """Compare runs with the stored baseline; exit 1 on any regression."""
+    from harness.baseline import compare_run, format_checks
+
+    checks = [check for run_dir in run_dirs for check in compare_run(run_dir, baseline)]
+    typer.echo(format_checks(checks, all_rows))
+    if not all(c.ok for c in checks):
+        raise typer.Exit(1)
+
+
+@app.command()
 def validate(files: Annotated[list[Path], typer.Argument(help="Experiment TOML files.")]) -> None:
     """Check experiment files; exit 2 if any is invalid."""
     bad = 0

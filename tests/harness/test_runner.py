@@ -1,0 +1,46 @@
+"""Experiments expand into trials: sweeps, compare, Foxglove topics, provenance."""
+
+import json
+from pathlib import Path
+
+from harness.config import load_experiment
+from harness.foxglove import validate
+from harness.logs import LogReader
+from harness.runner import run_experiment
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run(tmp_path, overrides):
+    path = ROOT / "experiments/tracking.toml"
+    exp, data = load_experiment(path, overrides)
+    directory = run_experiment(exp, data, path.read_text(), tmp_path, jobs=2)
+    return directory, json.loads((directory / "metrics.json").read_text())
+
+
+def test_a_sweep_with_compare_runs_every_model_at_every_point(tmp_path):
+    directory, metrics = run(tmp_path, [
+        "scenario.n_steps=1", "scenario.settle_s=0.1",
+        'sweep={"scenario.step_length_m" = [0.1, 0.2]}', 'compare=["three_mass", "lipm"]'])
+    pairs = {(r["model"], r["point"]["scenario.step_length_m"]) for r in metrics["results"]}
+    assert pairs == {(m, s) for m in ("three_mass", "lipm") for s in (0.1, 0.2)}
+    manifest = [json.loads(line) for line in (directory / "manifest.jsonl").read_text().splitlines()]
+    assert len({entry["trial"] for entry in manifest}) == 4
+    trial = json.loads((tmp_path / manifest[0]["path"] / "trial.json").read_text())
+    assert trial["model"] == manifest[0]["model"] and trial["sweep"] == {}
+    provenance = json.loads((directory / "provenance.json").read_text())
+    assert {"git_sha", "git_dirty", "code_sha256", "version_numpy", "seed", "platform"} <= set(provenance)
+
+
+def test_trial_logs_carry_valid_foxglove_topics(tmp_path):
+    directory, _ = run(tmp_path, ["scenario.n_steps=1", "scenario.settle_s=0.1"])
+    entry = json.loads((directory / "manifest.jsonl").read_text().splitlines()[0])
+    reader = LogReader(tmp_path / entry["path"] / "log.mcap")
+    counts: dict[str, int] = {}
+    for schema, channel, message in reader.messages():
+        counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        if schema.name.startswith("foxglove."):
+            validate(schema.name, json.loads(message.data))
+    assert reader.truncated is False
+    assert {"/control", "/plant", "/events", "/scene", "/tf"} <= set(counts)
+    assert counts["/plant"] == 2 * counts["/control"]  # 1 kHz physics, every 10th sample
