@@ -3,15 +3,32 @@
 import json
 import signal
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from rich.console import Console
+from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
 from harness.config import ConfigError, Experiment, load_experiment
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Three-mass-model walking (Kasaei et al. 2021) against a LIPM baseline.")
+
+
+@contextmanager
+def _progress():
+    """A live line on stderr (a spinner, the last trial, the time) on a terminal;
+    plain lines otherwise, so logs of batch jobs stay readable."""
+    console = Console(stderr=True)
+    if not console.is_terminal:
+        yield lambda text: typer.echo(text, err=True)
+        return
+    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                  console=console) as bar:
+        task = bar.add_task("starting", total=None)
+        yield lambda text: bar.update(task, description=text)
 
 
 def _fail(message: str, code: int = 2) -> None:
@@ -45,9 +62,9 @@ def run(
         toml_text += "\n# overrides: " + " ".join(set_) + "\n"
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     try:
-        directory = run_experiment(exp, data, toml_text, out, jobs=jobs, executor=executor,
-                                   address=address, force=force,
-                                   progress=lambda text: typer.echo(text, err=True))
+        with _progress() as progress:
+            directory = run_experiment(exp, data, toml_text, out, jobs=jobs, executor=executor,
+                                       address=address, force=force, progress=progress)
     except (KeyboardInterrupt, SystemExit):
         _fail("interrupted: finished trials are kept in the store, unfinished ones "
               "say so in their status.json; run the same command again to resume", 130)

@@ -30,6 +30,7 @@ from walking.planning.support import distance_outside
 from walking.sim.model_plant import FallCriterion, ModelPlant, Push
 from walking.state_machine import PhaseTimings
 
+
 def plant_model(exp: Experiment) -> ThreeMassModel:
     """The plant's three masses (legs equal: they take turns as stance and swing)."""
     p = exp.plant

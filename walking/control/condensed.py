@@ -57,7 +57,6 @@ def condense(model: DiscreteModel, horizon: int, control_moves: int) -> Predicti
     """
     A, B, C = model.A_d, model.B_d, model.C_d
     n, m = B.shape
-    p = C.shape[0]
     blocks = move_blocks(horizon, control_moves)
     Phi = np.zeros((horizon * n, n))
     Gamma = np.zeros((horizon * n, control_moves * m))

@@ -134,7 +134,7 @@ class WalkingMpc:
         self.discrete = model.discretize(dt)
         s = settings
         self.prediction = pred = condense(self.discrete, s.horizon, s.control_moves)
-        p, m = len(model.output_names), model.input_dim
+        p = len(model.output_names)
         self._p = p
         self._zmp = model.output_names.index("zmp")
         self._swing = (

@@ -192,6 +192,7 @@ class GaitPlan:
         phases = [Phase(WalkState.IDLE, 0.0, t_start, -1, stance, other, other,
                         middle, middle, pair, pair)]
         state, t, step, remaining = WalkState.IDLE, t_start, -1, self.n_steps
+        landing = other  # no step yet: the other foot stays where it is
         while True:
             state = next_state(state, np.inf, self.timings, True, remaining)
             duration = self.timings.duration(state)

@@ -52,7 +52,7 @@ def _dijkstra_cost(grid: OccupancyGrid, start, goal) -> float:
 def _check_path(grid: OccupancyGrid, result) -> None:
     """Cells are free, legal moves in sequence, and the cost is their length."""
     length = 0.0
-    for a, b in zip(result.cells, result.cells[1:]):
+    for a, b in zip(result.cells, result.cells[1:], strict=False):
         step = dict(_moves(grid, a)).get(b)
         assert step is not None, f"illegal move {a} -> {b}"
         length += step

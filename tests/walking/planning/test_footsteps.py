@@ -50,7 +50,7 @@ def test_straight_path_spacing(yaw):
     np.testing.assert_allclose([f.yaw for f in footsteps], yaw)
     np.testing.assert_allclose(np.abs(np.diff(local[2:-1, 1])), 2 * D)
     for side in Side:
-        along = [p for p, f in zip(local[2:-1, 0], footsteps[2:-1]) if f.side is side]
+        along = [p for p, f in zip(local[2:-1, 0], footsteps[2:-1], strict=True) if f.side is side]
         np.testing.assert_allclose(np.diff(along), 2 * R)
 
 

@@ -51,7 +51,7 @@ def test_phases_alternate_with_the_right_durations():
 def test_zmp_reference_follows_eq2():
     footsteps, plan = _plan()
     fractions = np.linspace(0.0, 0.999, 9)
-    for k, phase in enumerate(plan.phases[:-1]):
+    for phase in plan.phases[:-1]:
         zmp = plan.sample(_inside(phase, fractions)).zmp
         if phase.state is S.SINGLE_SUPPORT:  # at the stance foot centre
             np.testing.assert_allclose(zmp, np.broadcast_to(phase.stance.position, zmp.shape),
