@@ -38,7 +38,7 @@ def _fail(message: str, code: int = 2) -> None:
 
 @app.command()
 def run(
-    experiment: Annotated[Path, typer.Argument(help="Experiment TOML file.")],
+    experiments: Annotated[list[Path], typer.Argument(help="Experiment TOML files.")],
     out: Annotated[Path, typer.Option(help="Root directory of the runs.")] = Path("runs"),
     set_: Annotated[list[str], typer.Option(
         "--set", help="Override a key, e.g. --set model=lipm or --set gait.single_support_s=0.8."
@@ -48,29 +48,34 @@ def run(
     address: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
     force: Annotated[bool, typer.Option(help="Re-run trials the store has finished.")] = False,
 ) -> None:
-    """Run an experiment; the last line printed is the run directory."""
+    """Run experiments; the last lines printed are their run directories, one per file."""
     from harness.runner import run_experiment
 
     if executor not in ("local", "dask"):
         _fail(f"--executor {executor!r}: allowed: local, dask")
-    try:
-        exp, data = load_experiment(experiment, set_)
-    except ConfigError as error:
-        _fail(str(error))
-    toml_text = experiment.read_text()
-    if set_:
-        toml_text += "\n# overrides: " + " ".join(set_) + "\n"
+    loaded = []
+    for path in experiments:  # every file and override is checked before any work
+        try:
+            loaded.append((path, *load_experiment(path, set_)))
+        except ConfigError as error:
+            _fail(str(error))
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
+    directories = []
     try:
         with _progress() as progress:
-            directory = run_experiment(exp, data, toml_text, out, jobs=jobs, executor=executor,
-                                       address=address, force=force, progress=progress)
+            for path, exp, data in loaded:
+                text = path.read_text() + (f"\n# overrides: {' '.join(set_)}\n" if set_ else "")
+                directories.append(run_experiment(
+                    exp, data, text, out, jobs=jobs, executor=executor, address=address,
+                    force=force, progress=progress))
     except (KeyboardInterrupt, SystemExit):
         _fail("interrupted: finished trials are kept in the store, unfinished ones "
               "say so in their status.json; run the same command again to resume", 130)
-    metrics = json.loads((directory / "metrics.json").read_text())
-    typer.echo(json.dumps({k: v for k, v in metrics.items() if k != "results"}, indent=2))
-    typer.echo(str(directory))
+    for directory in directories:
+        metrics = json.loads((directory / "metrics.json").read_text())
+        typer.echo(json.dumps({k: v for k, v in metrics.items() if k != "results"}, indent=2))
+    for directory in directories:
+        typer.echo(str(directory))
 
 
 @app.command()

@@ -13,6 +13,7 @@ import json
 import shutil
 import signal
 import sys
+import threading
 from pathlib import Path
 
 from harness.config import Experiment
@@ -46,6 +47,10 @@ def finished_metrics(directory: Path) -> dict | None:
 
 
 def _stop_on_sigterm() -> None:
+    """In a worker process, turn SIGTERM into SystemExit so the trial cleans up."""
+    if threading.current_thread() is not threading.main_thread():
+        return  # a thread of a Dask worker: the worker process handles its signals
+
     def stop(signum, frame):  # noqa: ARG001
         sys.exit(128 + signum)  # SystemExit runs the trial's cleanup: status, log footer
 

@@ -83,3 +83,21 @@ def test_same_seed_and_config_give_identical_metrics(tmp_path):
                      for run in runs)
     assert first == second
     assert first["measurement_noise_rms_m"] > 0
+
+
+def test_sigterm_marks_the_trial_interrupted_and_closes_its_log(tmp_path):
+    command = [sys.executable, "-m", "harness.cli", *ARGS, "--out", str(tmp_path)]
+    process = subprocess.Popen(command, cwd=ROOT, start_new_session=True,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    store = tmp_path / "_trials"
+    deadline = time.time() + 120
+    while time.time() < deadline and not running_log(store):
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGTERM)
+    assert process.wait(timeout=60) != 0
+    interrupted = [p.parent for p in store.glob("*/status.json")
+                   if json.loads(p.read_text())["status"] == "interrupted"]
+    assert interrupted
+    for trial in interrupted:  # the footer was written: a complete, CRC-valid file
+        info = inspect_log(trial / "log.mcap")
+        assert info["truncated"] is False and info["crc_ok"] is True

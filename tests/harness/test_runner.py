@@ -3,6 +3,8 @@
 import json
 from pathlib import Path
 
+import pytest
+
 from harness.config import load_experiment
 from harness.foxglove import validate
 from harness.logs import LogReader
@@ -44,3 +46,14 @@ def test_trial_logs_carry_valid_foxglove_topics(tmp_path):
     assert reader.truncated is False
     assert {"/control", "/plant", "/events", "/scene", "/tf"} <= set(counts)
     assert counts["/plant"] == 2 * counts["/control"]  # 1 kHz physics, every 10th sample
+
+
+def test_a_small_sweep_runs_on_a_local_dask_cluster(tmp_path):
+    pytest.importorskip("distributed")
+    path = ROOT / "experiments/tracking.toml"
+    exp, data = load_experiment(path, ["scenario.n_steps=1", "scenario.settle_s=0.1",
+                                       'sweep={"seed" = [1, 2]}'])
+    directory = run_experiment(exp, data, path.read_text(), tmp_path, jobs=2, executor="dask")
+    metrics = json.loads((directory / "metrics.json").read_text())
+    assert [r["point"]["seed"] for r in metrics["results"]] == [1, 2]
+    assert metrics["trials_run"] == 2 and all(r["fell"] is False for r in metrics["results"])
