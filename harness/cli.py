@@ -124,6 +124,22 @@ def compare(
 
 
 @app.command()
+def report(
+    run_dirs: Annotated[list[Path] | None, typer.Argument(
+        help="Run directories (default: the latest run of every experiment).")] = None,
+    runs: Annotated[Path, typer.Option(help="Root directory of the runs.")] = Path("runs"),
+    out: Annotated[Path, typer.Option(help="Where the reports go.")] = Path("reports"),
+) -> None:
+    """Write reports/<experiment>/report.md and report.html with figures, and Table 2."""
+    from harness.report import write_reports
+
+    if run_dirs is None and not runs.is_dir():
+        _fail(f"{runs}: no runs yet; run an experiment first (tmh run experiments/tracking.toml)")
+    for path in write_reports(run_dirs or None, runs, out):
+        typer.echo(str(path))
+
+
+@app.command()
 def validate(files: Annotated[list[Path], typer.Argument(help="Experiment TOML files.")]) -> None:
     """Check experiment files; exit 2 if any is invalid."""
     bad = 0

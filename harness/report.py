@@ -1,0 +1,570 @@
+"""Reports of experiment runs, and the paper's Table 2 beside ours.
+
+``write_reports`` writes, for each run directory (see :mod:`harness.runner`)::
+
+    <out>/<experiment>/report.md      markdown, figures linked from figures/
+    <out>/<experiment>/report.html    one self-contained file, figures inlined
+    <out>/<experiment>/figures/*.png  byte-stable figures (see :mod:`harness.plots`)
+
+and ``<out>/table2/`` (report.md, report.html, table2.csv) with the humanoid
+experiments of the paper's Table 2, or a list of those not run yet. Both formats are
+rendered from one list of blocks, so they always say the same.
+"""
+
+import base64
+import datetime as dt
+import html
+import json
+import re
+import shlex
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from harness import plots
+from harness.config import Experiment, ModelPlantConfig, PathScenario, WalkScenario
+from harness.logs import read_log
+from harness.paper import MODEL_PLANT
+from harness.trial import gait_plan
+
+#: Table 2 of the paper (Sect. 7.2, humanoid): experiment -> metric and both models' values.
+TABLE2 = {
+    "disk": {"metric": "max_step_length_m", "lipm": 0.12, "three_mass": 0.22},
+    "omni": {"metric": "max_scale_factor", "lipm": 1.03, "three_mass": 1.16},
+    "push": {"metric": "max_withstood_force_n", "lipm": 100.0, "three_mass": 150.0},
+    "terrain": {"metric": "success_rate", "lipm": 0.0, "three_mass": 1.0},
+}
+BASELINE, PROPOSED = "lipm", "three_mass"
+#: The project's experiment files, for the commands that reproduce a missing result.
+EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
+#: Topics a trace is assembled from (a topic a log lacks is skipped).
+TRACE_TOPICS = ("/control", "/plant", "/plant/sensors", "/robot")
+CSS = """body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;color:#222}
+table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #ccc;padding:.25em .6em;
+text-align:right}th{background:#f3f3f3}pre{background:#f6f6f6;padding:.6em;overflow-x:auto}
+img{max-width:100%}figcaption{color:#555;font-size:.9em}"""
+
+Block = tuple  # ("h1"|"h2"|"h3"|"p"|"pre", text) | ("table", DataFrame) | ("figure", path, caption)
+
+
+@dataclass(frozen=True)
+class Run:
+    """A run directory's files, read once."""
+
+    directory: Path
+    metrics: dict
+    resolved: dict
+    provenance: dict
+    manifest: list[dict]
+    toml_text: str
+
+    @classmethod
+    def load(cls, directory: Path) -> "Run":
+        d = Path(directory)
+        lines = (d / "manifest.jsonl").read_text().splitlines()
+        return cls(d, _json(d / "metrics.json"), _json(d / "resolved.json"),
+                   _json(d / "provenance.json"), [json.loads(line) for line in lines if line],
+                   (d / "experiment.toml").read_text())
+
+    @property
+    def name(self) -> str:
+        return self.metrics["experiment"]
+
+    @property
+    def models(self) -> list[str]:
+        return self.metrics["models"]
+
+    @property
+    def root(self) -> Path:
+        """The runs root the manifest's trial paths are relative to."""
+        return self.directory.parent.parent
+
+    def results(self, model: str) -> list[dict]:
+        """The model's results, one per sweep point, in sweep order."""
+        return [r for r in self.metrics["results"] if r["model"] == model]
+
+
+def _json(path: Path) -> Any:
+    return json.loads(Path(path).read_text())
+
+
+def write_reports(run_dirs: list[Path] | None, runs_root: Path, out_root: Path) -> list[Path]:
+    """Write a report per run and the Table 2 report; returns the report.md paths.
+
+    Args:
+        run_dirs: Run directories to report; None: the latest finished run (by
+            directory name) of every experiment under ``runs_root``.
+        runs_root: Root of the runs, searched for the latest runs and for Table 2.
+        out_root: Reports go to ``out_root/<experiment>/`` and ``out_root/table2/``.
+    """
+    runs_root, out_root = Path(runs_root), Path(out_root)
+    dirs = latest_runs(runs_root) if run_dirs is None else [Path(d) for d in run_dirs]
+    runs = [Run.load(d) for d in dirs]
+    written = [write_run_report(run, out_root / run.name) for run in runs]
+    table2 = {name: _table2_run(name, runs, runs_root) for name in TABLE2}
+    written.append(write_table2_report(table2, out_root / "table2"))
+    return written
+
+
+def _finished(experiment_dir: Path) -> list[Path]:
+    """An experiment's finished run directories (with metrics.json), oldest first."""
+    return sorted(p.parent for p in experiment_dir.glob("*/metrics.json"))
+
+
+def latest_runs(runs_root: Path) -> list[Path]:
+    """The latest finished run of every experiment under ``runs_root`` (not ``_trials``)."""
+    if not runs_root.is_dir():
+        return []
+    experiments = sorted(p for p in runs_root.iterdir()
+                         if p.is_dir() and not p.name.startswith("_"))
+    return [runs[-1] for runs in map(_finished, experiments) if runs]
+
+
+# --- rendering -------------------------------------------------------------------------
+
+def _write(blocks: list[Block], out: Path) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "report.md").write_text(to_markdown(blocks, out))
+    (out / "report.html").write_text(to_html(blocks))
+    return out / "report.md"
+
+
+def to_markdown(blocks: list[Block], out: Path) -> str:
+    """The blocks as markdown, figures linked relative to ``out``."""
+    parts = []
+    for kind, *rest in blocks:
+        if kind in ("h1", "h2", "h3"):
+            parts.append("#" * int(kind[1]) + " " + rest[0])
+        elif kind == "p":
+            parts.append(rest[0])
+        elif kind == "pre":
+            parts.append(f"```\n{rest[0]}\n```")
+        elif kind == "table":
+            parts.append(markdown_table(rest[0]))
+        else:
+            parts.append(f"![{rest[1]}]({rest[0].relative_to(out).as_posix()})")
+    return "\n\n".join(parts) + "\n"
+
+
+def markdown_table(table: pd.DataFrame) -> str:
+    """A table of strings as a GitHub markdown table (the index as first column)."""
+    def row(cells) -> str:
+        return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
+
+    header = [table.index.name or "", *table.columns]
+    lines = [row(header), "|" + "---|" * len(header)]
+    lines += [row([index, *values]) for index, values in zip(
+        table.index, table.itertuples(index=False), strict=True)]
+    return "\n".join(lines)
+
+
+def _inline(text: str) -> str:
+    return re.sub(r"`([^`]+)`", r"<code>\1</code>", html.escape(text))
+
+
+def to_html(blocks: list[Block]) -> str:
+    """The blocks as one self-contained HTML page (figures as base64 PNG)."""
+    body = []
+    for kind, *rest in blocks:
+        if kind in ("h1", "h2", "h3", "p"):
+            body.append(f"<{kind}>{_inline(rest[0])}</{kind}>")
+        elif kind == "pre":
+            body.append(f"<pre>{html.escape(rest[0])}</pre>")
+        elif kind == "table":
+            body.append(rest[0].reset_index().to_html(index=False, border=0))
+        else:
+            data = base64.b64encode(rest[0].read_bytes()).decode()
+            body.append(f'<figure><img src="data:image/png;base64,{data}" '
+                        f'alt="{html.escape(rest[1])}"><figcaption>{_inline(rest[1])}'
+                        "</figcaption></figure>")
+    title = _inline(blocks[0][1])
+    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{title}</title>"
+            f"<style>{CSS}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
+
+
+def fmt(value: Any) -> str:
+    """A metric value for a table: 4 significant digits, booleans as yes/no."""
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+# --- one run ---------------------------------------------------------------------------
+
+def write_run_report(run: Run, out: Path) -> Path:
+    """Write ``out/report.md``, ``report.html`` and ``figures/``; returns report.md."""
+    for stale in (out / "figures").glob("*.png"):
+        stale.unlink()
+    blocks: list[Block] = [
+        ("h1", f"{run.name}"),
+        ("p", run.resolved.get("description") or "(no description)"),
+        ("p", f"Run `{run.directory.name}`, {run_date(run.directory.name)}; "
+              f"models: {', '.join(run.models)}."),
+        ("h2", "Provenance"), ("table", provenance_table(run.provenance)),
+        ("h2", "Command"), ("pre", run.provenance.get("command", "(unknown)")),
+        ("h2", "Metrics"), *metrics_blocks(run),
+        *paper_blocks(run),
+        ("h2", "Figures"), *figure_blocks(run, out / "figures"),
+        ("h2", "How to reproduce"), ("pre", reproduce_command(run)),
+    ]
+    return _write(blocks, out)
+
+
+def run_date(name: str) -> str:
+    """The UTC time a run started, from its directory name (``20250101T120000-...``)."""
+    return dt.datetime.strptime(name[:15], "%Y%m%dT%H%M%S").strftime("%Y-%m-%d %H:%M:%S UTC")
+
+
+def provenance_table(provenance: dict) -> pd.DataFrame:
+    """Git state, code hash, Python, platform and package versions."""
+    keys = ["git_sha", "git_dirty", "code_sha256", "seed", "python", "platform"]
+    keys += sorted(k for k in provenance if k.startswith("version_"))
+    table = pd.DataFrame({"value": [provenance.get(k, "unknown") for k in keys]},
+                         index=[k.removeprefix("version_") for k in keys])
+    table.index.name = "item"
+    return table
+
+
+def metric_names(results: list[dict]) -> list[str]:
+    """The scalar metrics of some results, in their first-seen order (probes left out)."""
+    names = dict.fromkeys(k for r in results for k in r
+                          if k not in ("model", "point") and not k.endswith("_probes"))
+    return list(names)
+
+
+def metrics_table(results: dict[str, dict]) -> pd.DataFrame:
+    """Rows: metrics (units in their names); columns: models (``results`` model -> metrics)."""
+    names = metric_names(list(results.values()))
+    table = pd.DataFrame({model: [fmt(r.get(n)) for n in names] for model, r in results.items()},
+                         index=names)
+    table.index.name = "metric"
+    return table
+
+
+def point_label(point: dict) -> str:
+    return ", ".join(f"{key} = {value}" for key, value in point.items())
+
+
+def metrics_blocks(run: Run) -> list[Block]:
+    """One metrics table per sweep point (one table when there is no sweep)."""
+    by_point: dict[str, dict[str, dict]] = {}
+    for result in run.metrics["results"]:
+        by_point.setdefault(point_label(result["point"]), {})[result["model"]] = result
+    blocks: list[Block] = []
+    for label, results in by_point.items():
+        if label:
+            blocks.append(("h3", f"Point: {label}"))
+        blocks.append(("table", metrics_table(results)))
+    return blocks
+
+
+def with_resolution(result: dict, metric: str) -> str:
+    """A value, with the bisection's resolution as ± where it is a search result."""
+    value, resolution = result.get(metric), result.get(f"{metric}_resolution")
+    if value is None or resolution is None:
+        return fmt(value)
+    return f"{fmt(value)} ± {fmt(resolution)}"
+
+
+def difference(ours: Any, paper: float) -> str:
+    """``ours - paper``, and relative to the paper (-10 %: a tenth smaller in magnitude)."""
+    if ours is None:
+        return "—"
+    relative = f" ({100 * (ours - paper) / paper:+.0f} %)" if paper else ""
+    return f"{fmt(ours - paper)}{relative}"
+
+
+def paper_table(run: Run, paper: dict[str, float]) -> pd.DataFrame:
+    """Paper value, ours and the difference for each model (the first sweep point)."""
+    columns: dict[str, list[str]] = {"paper": [fmt(v) for v in paper.values()]}
+    for model in run.models:
+        result = run.results(model)[0]
+        columns[model] = [with_resolution(result, m) for m in paper]
+        columns[f"{model} − paper"] = [difference(result.get(m), v) for m, v in paper.items()]
+    table = pd.DataFrame(columns, index=list(paper))
+    table.index.name = "metric"
+    return table
+
+
+def paper_blocks(run: Run) -> list[Block]:
+    """The "paper vs ours" section, for the experiments whose results the paper reports."""
+    paper = MODEL_PLANT.get(run.name)
+    if not paper:
+        return []
+    return [("h2", "Paper vs ours"),
+            ("p", "The paper's values are for its proposed (three-mass) framework on the "
+                  "model plant; ± is the bisection's resolution."),
+            ("table", paper_table(run, paper))]
+
+
+def reproduce_command(run: Run) -> str:
+    """``tmh run`` on the stored experiment file with the overrides it was run with."""
+    found = re.search(r"^# overrides: (.*)$", run.toml_text, re.MULTILINE)
+    # the CLI joins the overrides with spaces: split before each "key=" again
+    overrides = re.split(r" (?=[A-Za-z_][\w.]*=)", found.group(1).strip()) if found else []
+    words = ["tmh", "run", str(run.directory / "experiment.toml"), "--out", str(run.root)]
+    for override in overrides:
+        words += ["--set", override]
+    return shlex.join(words)
+
+
+# --- figures ---------------------------------------------------------------------------
+
+def figure_blocks(run: Run, figures: Path) -> list[Block]:
+    """Figures of each model's representative trial, and the push plots of searches."""
+    trials = representative_trials(run)
+    traces = {model: trace for model, path in trials.items()
+              if (trace := load_trace(run.root / path)) is not None}
+    if not traces:
+        return [("p", "No trial logs: no figures.")]
+    point = run.metrics["results"][0]["point"]
+    blocks: list[Block] = [("p", "Representative trials: " + ", ".join(
+        f"{model} `{path}`" for model, path in trials.items())
+        + (f" (sweep point {point_label(point)})" if point else "")
+        + ("; for searches the trial at the search's low end" if run.resolved.get("search")
+           else "") + ".")]
+    if _has(traces, "zmp_ref_x_m"):
+        blocks.append(("figure", plots.plot_zmp(traces, figures / "zmp.png"),
+                       "ZMP x and y, true and reference, with the bounds of the current "
+                       "sample shaded (cf. Figs. 6b, 7b)"))
+    if _has(traces, "torso_x_m") or _has(traces, "torso_est_x_m"):
+        blocks.append(("figure", plots.plot_masses(traces, figures / "masses.png"),
+                       "Mass positions, true (solid) and estimated (dashed) (cf. Figs. 6a, 7a)"))
+    plane = plane_figure(run.root / next(iter(trials.values())), traces, figures / "plane.png")
+    if plane is not None:
+        blocks.append(("figure", plane, "Footsteps and COM path in the x-y plane (cf. Fig. 9)"))
+    for search in run.resolved.get("search", []):
+        blocks += push_blocks(run, search["metric"], figures)
+    return blocks
+
+
+def _has(traces: dict[str, pd.DataFrame], column: str) -> bool:
+    return any(column in trace for trace in traces.values())
+
+
+def representative_trials(run: Run) -> dict[str, str]:
+    """Each model's first trial (first sweep point; a search's low end): model -> path."""
+    trials: dict[str, str] = {}
+    for entry in run.manifest:
+        trials.setdefault(entry["model"], entry["path"])
+    return trials
+
+
+def plane_figure(trial_dir: Path, traces: dict[str, pd.DataFrame], savefig: Path) -> Path | None:
+    """Footsteps, obstacles and COM paths, for the scenarios the gait planner handles."""
+    exp = Experiment.model_validate_json((trial_dir / "trial.json").read_text())
+    scenario = exp.scenario
+    if not (isinstance(exp.plant, ModelPlantConfig)
+            and isinstance(scenario, WalkScenario | PathScenario)):
+        return None
+    plan = gait_plan(exp)
+    feet = [plots.Foot(f.x, f.y, f.yaw, f.side.name.lower()) for f in plan.footsteps]
+    path = isinstance(scenario, PathScenario)
+    obstacles = [plots.Obstacle(o.center, o.size, o.radius)
+                 for o in scenario.obstacles] if path else []
+    marks = {"start": scenario.start, "goal": scenario.goal} if path else None
+    return plots.plot_plane(feet, (plan.foot.length, plan.foot.width), traces, savefig,
+                            obstacles, marks)
+
+
+def push_blocks(run: Run, metric: str, figures: Path) -> list[Block]:
+    """The push plot of one search: largest surviving and smallest failing push per model."""
+    chosen = [(model, entry) for model in run.models
+              for entry in push_extremes(run, model, metric)]
+    if not chosen:
+        return []
+    config = _json(run.root / chosen[0][1]["path"] / "trial.json")
+    push = config["scenario"].get("push") or {}
+    axis = push.get("direction", "x")
+    window = ((push["start_s"], push["start_s"] + push["duration_s"])
+              if "start_s" in push else None)
+    curves, quantity = [], "torso"
+    for model, entry in chosen:
+        trace = load_trace(run.root / entry["path"], ("/plant", "/robot"))
+        column = f"torso_v_{axis}_mps" if f"torso_v_{axis}_mps" in trace else f"com_v_{axis}_mps"
+        quantity = "torso" if column.startswith("torso") else "COM"
+        if column in trace:
+            curves.append(plots.PushCurve(model, entry["value"], entry["fell"],
+                                          trace["time_s"].to_numpy(), trace[column].to_numpy()))
+    if not curves:
+        return []
+    path = plots.plot_push(curves, window, axis, quantity, figures / f"push_{metric}.png")
+    return [("figure", path, f"{metric}: {quantity} velocity along {axis} for the largest "
+                             "surviving and the smallest failing push, push window shaded "
+                             "(cf. Figs. 8, 12b)")]
+
+
+def push_extremes(run: Run, model: str, metric: str) -> list[dict]:
+    """The search's largest surviving and smallest failing trial (manifest entries + fell)."""
+    entries = {e["path"]: e for e in run.manifest
+               if e["model"] == model and e["search"] == metric}
+    probes = [{**e, "fell": bool(_json(run.root / e["path"] / "metrics.json")["fell"])}
+              for e in entries.values()]
+    survived = [e for e in probes if not e["fell"]]
+    failed = [e for e in probes if e["fell"]]
+    chosen = [max(survived, key=lambda e: abs(e["value"]))] if survived else []
+    return chosen + ([min(failed, key=lambda e: abs(e["value"]))] if failed else [])
+
+
+# --- traces from logs ------------------------------------------------------------------
+
+def load_trace(trial_dir: Path, topics: tuple[str, ...] = TRACE_TOPICS) -> pd.DataFrame | None:
+    """A trial's log as one trace (columns of :mod:`harness.plots`); None without a log.
+
+    Topics are aligned on the first one present's times (nearest sample within 1 µs).
+    """
+    log = Path(trial_dir) / "log.mcap"
+    if not log.is_file():
+        return None
+    parts = [TOPIC_COLUMNS[topic](read_log(log, topic)).dropna(axis=1, how="all")
+             for topic in topics]
+    parts = [part for part in parts if len(part)]  # topics the log lacks are empty
+    if not parts:
+        return None
+    trace = parts[0]
+    for part in parts[1:]:
+        new = ["time_s", *(c for c in part if c not in trace)]
+        trace = pd.merge_asof(trace, part[new], on="time_s", direction="nearest",
+                              tolerance=1e-6)
+    return trace
+
+
+def _array(frame: pd.DataFrame, column: str) -> np.ndarray | None:
+    if column not in frame or not len(frame):
+        return None
+    return np.array(frame[column].tolist(), dtype=float)
+
+
+def _xy(prefix: str, values: np.ndarray | None, unit: str = "m") -> dict[str, np.ndarray]:
+    """Columns ``{prefix}_x_{unit}``, ``{prefix}_y_{unit}`` of an (n, 2) array."""
+    if values is None:
+        return {}
+    return {f"{prefix}_{axis}_{unit}": values[:, k] for k, axis in enumerate(plots.AXES)}
+
+
+def _frame(log: pd.DataFrame, columns: dict[str, np.ndarray]) -> pd.DataFrame:
+    return pd.DataFrame({"time_s": log["log_time_s"].to_numpy(dtype=float), **columns})
+
+
+def control_columns(log: pd.DataFrame) -> pd.DataFrame:
+    """/control: ZMP reference, current bounds, estimated ZMP and masses."""
+    lower, upper = _array(log, "zmp_lower"), _array(log, "zmp_upper")
+    columns = {**_xy("zmp_ref", _array(log, "zmp_reference")),
+               **_xy("zmp_lower", None if lower is None else lower[:, :, 0]),
+               **_xy("zmp_upper", None if upper is None else upper[:, :, 0]),
+               **_xy("zmp_est", _array(log, "estimated_zmp"))}
+    estimated = _array(log, "estimated_masses")
+    if estimated is not None:
+        for mass, values in plant_order(estimated, log["stance_side"].to_numpy()).items():
+            columns.update(_xy(f"{mass}_est", values))
+    return _frame(log, columns)
+
+
+def plant_order(estimated: np.ndarray, stance_side: np.ndarray) -> dict[str, np.ndarray]:
+    """Estimated masses (n, k, 2) in model order (stance, torso, swing) by plant mass.
+
+    A one-mass model (the LIPM) estimates the torso (its hip).
+    """
+    if estimated.shape[1] == 1:
+        return {"torso": estimated[:, 0]}
+    left = (stance_side == 0)[:, None]
+    return {"left": np.where(left, estimated[:, 0], estimated[:, 2]), "torso": estimated[:, 1],
+            "right": np.where(left, estimated[:, 2], estimated[:, 0])}
+
+
+def body_columns(log: pd.DataFrame) -> pd.DataFrame:
+    """/plant or /robot: true masses and velocities, ZMP, COM and its velocity."""
+    columns = {**_xy("zmp", _array(log, "zmp")), **_xy("com", _array(log, "com")),
+               **_xy("com_v", _array(log, "com_velocity"), "mps")}
+    for field, suffix, unit in (("positions", "", "m"), ("velocities", "_v", "mps")):
+        values = _array(log, field)  # (n, masses, 2) in plant order
+        if values is not None and values.shape[1] == len(plots.MASSES):
+            for k, mass in enumerate(plots.MASSES):
+                columns.update(_xy(f"{mass}{suffix}", values[:, k], unit))
+    return _frame(log, columns)
+
+
+def sensor_columns(log: pd.DataFrame) -> pd.DataFrame:
+    """/plant/sensors: the true COM each cycle."""
+    return _frame(log, _xy("com", _array(log, "com")))
+
+
+TOPIC_COLUMNS = {"/control": control_columns, "/plant": body_columns,
+                 "/plant/sensors": sensor_columns, "/robot": body_columns}
+
+
+# --- Table 2 ---------------------------------------------------------------------------
+
+def compares_both(run: Run) -> bool:
+    return {BASELINE, PROPOSED} <= set(run.models)
+
+
+def _table2_run(name: str, runs: list[Run], runs_root: Path) -> Run | None:
+    """The run for a Table 2 row: the last reported one comparing both models, else the
+    latest such run under ``runs_root``."""
+    given = [run for run in runs if run.name == name and compares_both(run)]
+    if given:
+        return given[-1]
+    stored = (Run.load(d) for d in reversed(_finished(runs_root / name)))
+    return next((run for run in stored if compares_both(run)), None)
+
+
+def improvement(proposed: float | None, baseline: float | None) -> float | None:
+    """``(three_mass - lipm) / lipm`` in percent; None where undefined."""
+    if proposed is None or baseline is None or baseline == 0:
+        return None
+    return 100 * (proposed - baseline) / baseline
+
+
+def table2(runs: dict[str, Run | None]) -> pd.DataFrame:
+    """Paper and ours for both models, per Table 2 experiment (numbers; NaN if not run)."""
+    rows = []
+    for name, paper in TABLE2.items():
+        run, metric = runs.get(name), paper["metric"]
+        ours = {m: run.results(m)[0].get(metric) if run else None for m in (BASELINE, PROPOSED)}
+        rows.append({"experiment": name, "metric": metric,
+                     "paper_lipm": paper[BASELINE], "paper_three_mass": paper[PROPOSED],
+                     "paper_improvement_pct": improvement(paper[PROPOSED], paper[BASELINE]),
+                     "lipm": ours[BASELINE], "three_mass": ours[PROPOSED],
+                     "improvement_pct": improvement(ours[PROPOSED], ours[BASELINE]),
+                     "run": str(run.directory) if run else None})
+    return pd.DataFrame(rows).astype({c: float for c in (
+        "paper_improvement_pct", "lipm", "three_mass", "improvement_pct")})
+
+
+def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
+    """Write ``out/report.md``, ``report.html`` and ``table2.csv``; returns report.md."""
+    table = table2(runs)
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out / "table2.csv", index=False)
+    shown = table.drop(columns="run").set_index("experiment").map(fmt)
+    blocks: list[Block] = [
+        ("h1", "Table 2: humanoid results, LIPM vs three-mass"),
+        ("p", "The paper's Table 2 (Sect. 7.2, COMAN) beside ours; improvement = "
+              "(three_mass - lipm) / lipm in percent, — where undefined or not run."),
+        ("table", shown)]
+    missing = [name for name in TABLE2 if runs.get(name) is None]
+    if missing:
+        blocks += [("h2", "Missing experiments"),
+                   ("p", "No run comparing both models yet for: "
+                         + ", ".join(f"`{name}`" for name in missing) + ". Run them with:"),
+                   ("pre", "\n".join(map(table2_command, missing)))]
+    used = [f"{name}: `{run.directory}`" for name, run in runs.items() if run is not None]
+    if used:
+        blocks += [("h2", "Runs"), ("p", "; ".join(used) + ".")]
+    return _write(blocks, out)
+
+
+def table2_command(name: str) -> str:
+    """The command that runs a Table 2 experiment with both models."""
+    path = EXPERIMENTS / f"{name}.toml"
+    command = shlex.join(["tmh", "run", f"experiments/{name}.toml",
+                          "--set", f'compare=["{PROPOSED}","{BASELINE}"]'])
+    return command + ("" if path.is_file() else "   # experiment file not written yet")

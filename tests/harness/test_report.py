@@ -1,0 +1,124 @@
+"""Reports from real (short) runs: files, tables, inlined figures, byte-stable PNGs."""
+
+import csv
+import json
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+from matplotlib.image import imread
+
+from harness.config import load_experiment
+from harness.report import TABLE2, Run, write_reports, write_table2_report
+from harness.runner import run_experiment
+
+ROOT = Path(__file__).resolve().parents[2]
+COMPARE = 'compare=["three_mass","lipm"]'
+SHORT_WALK = ["scenario.n_steps=1", "scenario.settle_s=0.2", COMPARE]
+SHORT_SEARCH = SHORT_WALK + [
+    "scenario.push.start_s=1.0", "scenario.push.recovery_s=0.4",
+    'search=[{metric = "max_force_positive_n", key = "scenario.push.force_n", '
+    "low = 0.0, high = 40.0, resolution = 20.0}]"]
+
+
+def _run(name: str, overrides: list[str], root: Path) -> Path:
+    path = ROOT / "experiments" / f"{name}.toml"
+    exp, data = load_experiment(path, overrides)
+    toml_text = path.read_text() + "\n# overrides: " + " ".join(overrides) + "\n"
+    return run_experiment(exp, data, toml_text, root, jobs=1)
+
+
+@dataclass(frozen=True)
+class Reports:
+    root: Path  # the runs
+    runs: list[Path]  # tracking, disturbance
+    out: Path  # reports written twice: out/a (latest runs), out/b (the runs given)
+    first: list[Path]
+    second: list[Path]
+
+
+@pytest.fixture(scope="module")
+def reports(tmp_path_factory) -> Reports:
+    root = tmp_path_factory.mktemp("runs")
+    runs = [_run("tracking", SHORT_WALK, root), _run("disturbance", SHORT_SEARCH, root)]
+    out = tmp_path_factory.mktemp("reports")
+    return Reports(root, runs, out, write_reports(None, root, out / "a"),
+                   write_reports(runs, root, out / "b"))
+
+
+def test_reports_are_written_for_each_experiment(reports):
+    out, first, second = reports.out, reports.first, reports.second
+    names = ["tracking", "disturbance", "table2"]
+    assert sorted(p.parent.name for p in first) == sorted(names)
+    assert [p.parent.name for p in second] == names
+    for name in names:
+        for report in ("report.md", "report.html"):
+            assert (out / "a" / name / report).is_file()
+    assert (out / "a" / "table2" / "table2.csv").is_file()
+
+
+def test_markdown_has_metrics_for_both_models_and_the_paper(reports):
+    out = reports.out
+    for name in ("tracking", "disturbance"):
+        text = (out / "a" / name / "report.md").read_text()
+        assert "| metric | three_mass | lipm |" in text
+        assert "| zmp_rms_error_m |" in text and "git_sha" in text
+        assert "tmh run " in text and "--set 'compare=[\"three_mass\",\"lipm\"]'" in text
+    disturbance = (out / "a" / "disturbance" / "report.md").read_text()
+    assert "## Paper vs ours" in disturbance
+    assert "| max_force_positive_n | 435 |" in disturbance
+    assert "figures/push_max_force_positive_n.png" in disturbance
+
+
+def test_html_inlines_every_figure(reports):
+    out = reports.out
+    for name in ("tracking", "disturbance"):
+        html = (out / "a" / name / "report.html").read_text()
+        figures = sorted((out / "a" / name / "figures").glob("*.png"))
+        assert {"zmp.png", "masses.png", "plane.png"} <= {p.name for p in figures}
+        assert html.count("data:image/png;base64,") == len(figures)
+        assert "<table" in html and "figures/" not in html
+
+
+def test_pngs_are_valid_and_byte_identical_across_runs(reports):
+    out = reports.out
+    pngs = sorted((out / "a").glob("*/figures/*.png"))
+    assert len(pngs) >= 7
+    for png in pngs:
+        image = imread(png)
+        assert image.ndim == 3 and image.shape[0] > 100
+        assert png.read_bytes() == (out / "b" / png.relative_to(out / "a")).read_bytes()
+
+
+def test_table2_lists_the_missing_experiments(reports):
+    out = reports.out
+    text = (out / "a" / "table2" / "report.md").read_text()
+    assert "## Missing experiments" in text
+    for name, row in TABLE2.items():
+        assert f"tmh run experiments/{name}.toml" in text
+        assert f"| {name} | {row['metric']} |" in text
+    csv = (out / "a" / "table2" / "table2.csv").read_text().splitlines()
+    assert csv[0].startswith("experiment,metric,paper_lipm,paper_three_mass")
+    assert len(csv) == 1 + len(TABLE2)
+
+
+def test_table2_fills_a_row_from_a_run_comparing_both_models(reports, tmp_path):
+    """A run of a Table 2 experiment with both models gives our values and the gain."""
+    run = reports.root / "push" / "20250101T000000-three_mass-lipm"
+    shutil.copytree(reports.runs[1], run)
+    metrics = json.loads((run / "metrics.json").read_text())
+    metrics["experiment"] = "push"
+    for result, force in zip(metrics["results"], (120.0, 80.0), strict=True):
+        result["max_withstood_force_n"] = force  # three_mass, lipm
+    (run / "metrics.json").write_text(json.dumps(metrics))
+    write_table2_report({"push": Run.load(run)}, tmp_path / "table2")
+    lines = (tmp_path / "table2" / "table2.csv").read_text().splitlines()
+    rows = {row["experiment"]: row for row in csv.DictReader(lines)}
+    assert float(rows["push"]["three_mass"]) == 120.0 and float(rows["push"]["lipm"]) == 80.0
+    assert float(rows["push"]["improvement_pct"]) == pytest.approx(50.0)
+    assert rows["disk"]["three_mass"] == ""
+    text = (tmp_path / "table2" / "report.md").read_text()
+    assert "| push | max_withstood_force_n | 100 | 150 | 50 | 80 | 120 | 50 |" in text
+    assert "`push`" not in text.split("## Missing experiments")[1].split("## Runs")[0]
+    shutil.rmtree(run.parent)  # the other tests' runs root stays as it was
