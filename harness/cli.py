@@ -181,5 +181,14 @@ def bench(
         bench_recording(exp, out=sys.stdout)
 
 
+def _register_humanoid_commands() -> None:
+    from harness.humanoid_cli import robot, view
+
+    app.command(help="COMAN's summary as JSON; --xml writes the MJCF, --png renders it.")(robot)
+    app.command(help="Open MuJoCo's viewer on an experiment (needs a display).")(view)
+
+
+_register_humanoid_commands()
+
 if __name__ == "__main__":
     app()

@@ -122,10 +122,27 @@ class ModelPlantConfig(Strict):
 
 
 class HumanoidConfig(Strict):
-    """The MuJoCo COMAN (Sect. 7.2). Settings are added by the humanoid backend."""
+    """The MuJoCo COMAN (Sect. 7.2), its pose and the robot-level stabilizers.
+
+    Joint gains, armature, friction and the fall criterion are the model's own
+    (``walking.sim.coman.model`` and ``sensors``). The three-mass parameters and
+    the LIPM's COM height are derived from the compiled model in the walking pose,
+    never set here. The plan's feet are sole centres; the robot starts standing on
+    the plan's first pair (``gait.half_width_m`` apart from the centre line). Every
+    setting here is shared by both models.
+    """
 
     kind: Literal["humanoid"]
     physics_dt_s: PositiveFloat = 0.001
+    waist_height_m: PositiveFloat | None = None  # default: the model's standing pose (0.48 m)
+    ik_substeps: Annotated[int, Field(ge=1, le=100)] = 5  # joint targets per control period
+    # Waist roll/pitch reference = -tilt_gain * the IMU's (the legs turn the trunk upright).
+    tilt_gain: NonNegativeFloat = 1.0
+    # Add static torque / kp to each joint target (holds the pose under the planned loads).
+    gravity_compensation: bool = True
+    # Measure the masses and ZMP from true poses in the world frame instead of the
+    # sensors in the plan frame (a diagnostic; the log records it).
+    ground_truth_state: bool = False
 
 
 def _plant_kind(value: Any) -> str:
@@ -150,13 +167,22 @@ class PushConfig(Strict):
 
 
 class WalkScenario(Strict):
-    """Walk straight ahead for ``n_steps`` steps and stand (Sect. 7.1.1-7.1.3)."""
+    """Walk straight ahead for ``n_steps`` steps and stand (Sect. 7.1.1-7.1.3).
+
+    With ``turn_rad_per_step`` or ``lateral_m`` set, every step is the command
+    ``(step_length_m, lateral_m, turn_rad_per_step)`` of command-driven walking
+    (``plan_footsteps_from_commands``), followed by a closing step beside the last
+    foot. The humanoid trial reads these two keys; the model plant's footsteps
+    (``harness.trial.footsteps``) do not yet, so leave them 0 there.
+    """
 
     kind: Literal["walk"]
     n_steps: Annotated[int, Field(ge=0, le=1000)] = 5
     step_length_m: NonNegativeFloat = 0.8
     settle_s: NonNegativeFloat = 1.0
     push: PushConfig | None = None
+    turn_rad_per_step: Annotated[float, Field(ge=-0.5, le=0.5, allow_inf_nan=False)] = 0.0
+    lateral_m: Annotated[float, Field(ge=-0.1, le=0.1, allow_inf_nan=False)] = 0.0
 
 
 class Obstacle(Strict):

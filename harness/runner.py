@@ -81,11 +81,15 @@ def run_directory(exp: Experiment, root: Path) -> Path:
     stamp = dt.datetime.now(dt.UTC).strftime("%Y%m%dT%H%M%S")
     models = "-".join(exp.compare or [exp.model])
     base = Path(root) / exp.name / f"{stamp}-{models}"
-    directory, k = base, 1
-    while directory.exists():
-        directory, k = base.with_name(f"{base.name}-{k}"), k + 1
-    directory.mkdir(parents=True)
-    return directory
+    base.parent.mkdir(parents=True, exist_ok=True)
+    for k in range(1000):  # atomic: two runs started in the same second get two names
+        directory = base.with_name(f"{base.name}-{k}") if k else base
+        try:
+            directory.mkdir()
+            return directory
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"{base}: too many runs in one second")
 
 
 def run_experiment(

@@ -2,7 +2,9 @@
 
 The joint PD runs inside MuJoCo's position actuators at the physics rate, so a
 control period is one ``mj_step(m, d, nstep=k)`` call (split in at most three
-calls when a push starts or ends inside it). Pushes act on the waist body through
+calls when a push starts or ends inside it); :meth:`ComanHumanoid.step_targets`
+feeds a sequence of targets over the period, one per equal slice of it (a
+controller interpolating within its period). Pushes act on the waist body through
 ``xfrc_applied`` during a window of physics steps ``[start, start + duration)``.
 
 Observations are taken on a state made consistent by ``mj_forward`` (``mj_step``
@@ -49,6 +51,8 @@ class HumanoidObservation:
         true_ft_positions: Ground truth: ankle F/T sites (2, 3) [m].
         true_ft_rotations: Ground truth: ankle F/T site rotations (2, 3, 3).
         push_force: External force on the waist in the last physics step (3,) [N].
+        true_leg_coms: Ground truth: each leg's COM (the subtree from its hip-pitch
+            link down), (2, 3) [m].
     """
 
     time: float
@@ -67,6 +71,7 @@ class HumanoidObservation:
     true_ft_positions: np.ndarray
     true_ft_rotations: np.ndarray
     push_force: np.ndarray
+    true_leg_coms: np.ndarray | None = None
 
 
 def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
@@ -88,6 +93,7 @@ class ComanHumanoid:
         self._waist = m.body(C.ROOT_BODY).id
         self._soles = [m.site(C.SOLE_SITES[s]).id for s in C.FEET]
         self._fts = [m.site(C.FT_SITES[s]).id for s in C.FEET]
+        self._legs = [m.body(C.HIP_PITCH_LINKS[s]).id for s in C.FEET]
         self._qpos = self._sensor_block(C.JOINT_POS_SENSORS)
         self._qvel = self._sensor_block(C.JOINT_VEL_SENSORS)
         self._quat = _sensor_slice(m, C.IMU_QUAT_SENSOR)
@@ -144,7 +150,33 @@ class ComanHumanoid:
                 f"{targets.shape}"
             )
         self.data.ctrl[:] = targets
+        self._advance(max(int(round(duration / self.dt)), 1))
+        return self.observation()
+
+    def step_targets(self, joint_targets: np.ndarray, duration: float
+                     ) -> HumanoidObservation:
+        """Apply k joint-target vectors (k, 23) [rad] in turn over ``duration`` [s].
+
+        The ``round(duration / dt)`` physics steps are split into k slices as equal
+        as whole steps allow; target j is held during slice j.
+        """
+        targets = np.asarray(joint_targets, dtype=float)
+        if (targets.ndim != 2 or targets.shape[1] != self.model.nu or not len(targets)
+                or not np.all(np.isfinite(targets))):
+            raise StateError(
+                f"joint targets must be (k, {self.model.nu}) finite numbers, got shape "
+                f"{targets.shape}"
+            )
         n = max(int(round(duration / self.dt)), 1)
+        bounds = np.round(np.linspace(0, n, len(targets) + 1)).astype(int)
+        for target, a, b in zip(targets, bounds[:-1], bounds[1:], strict=True):
+            if b > a:
+                self.data.ctrl[:] = target
+                self._advance(int(b - a))
+        return self.observation()
+
+    def _advance(self, n: int) -> None:
+        """``n`` physics steps, split where a push starts or ends."""
         end = self._steps + n
         cuts = [self._steps, end]
         if self._push is not None:
@@ -155,7 +187,6 @@ class ComanHumanoid:
             mujoco.mj_step(self.model, self.data, nstep=b - a)
         self._steps = end
         self._fresh = False
-        return self.observation()
 
     def _set_force(self, step: int) -> None:
         frc = self.data.xfrc_applied[self._waist]
@@ -191,6 +222,7 @@ class ComanHumanoid:
             true_ft_positions=d.site_xpos[self._fts].copy(),
             true_ft_rotations=d.site_xmat[self._fts].reshape(2, 3, 3).copy(),
             push_force=d.xfrc_applied[w, :3].copy(),
+            true_leg_coms=d.subtree_com[self._legs].copy(),
         )
 
     def fallen(self) -> str | None:

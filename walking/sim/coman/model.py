@@ -74,16 +74,19 @@ _RGBA = {
 }
 
 
-def stand_joint_angles(waist_height: float = STAND_WAIST_HEIGHT) -> np.ndarray:
+def stand_joint_angles(waist_height: float = STAND_WAIST_HEIGHT,
+                       foot_half_width: float | None = None) -> np.ndarray:
     """The 23 joint angles (actuator order) of the standing pose [rad].
 
-    Each ankle straight below its hip centre, the sole ``waist_height`` below the
-    waist origin, feet flat; waist joints at zero; arms slightly abducted and bent.
+    Each ankle straight below its hip centre (or ``foot_half_width`` to the side of
+    the waist's centre line), the sole ``waist_height`` below the waist origin,
+    feet flat; waist joints at zero; arms slightly abducted and bent.
     """
     q = np.zeros(len(C.ACTUATED_JOINTS))
     for side in C.FEET:
         g = leg_geometry(side)
-        ankle = np.array([g.hip[0], g.hip[1], g.ankle_to_sole - waist_height])
+        y = g.hip[1] if foot_half_width is None else np.sign(g.hip[1]) * foot_half_width
+        ankle = np.array([g.hip[0], y, g.ankle_to_sole - waist_height])
         q[C.LEG_SLICES[side]] = leg_ik(side, ankle)
     q[C.JOINT_INDEX["LShLat"]] = STAND_SHOULDER_ROLL
     q[C.JOINT_INDEX["RShLat"]] = -STAND_SHOULDER_ROLL
@@ -276,11 +279,19 @@ def build_coman(floor: bool = True) -> mujoco.MjSpec:
         spec.add_sensor(name=C.TORQUE_SENSORS[side], type=S.mjSENS_TORQUE,
                         objtype=O.mjOBJ_SITE, objname=C.FT_SITES[side])
 
-    q = stand_joint_angles()
-    spec.add_key(name=C.STAND_KEYFRAME,
-                 qpos=[0.0, 0.0, STAND_WAIST_HEIGHT, 1.0, 0.0, 0.0, 0.0, *q],
-                 ctrl=list(q))
+    add_stand_keyframe(spec, C.STAND_KEYFRAME)
     return spec
+
+
+def add_stand_keyframe(spec: mujoco.MjSpec, name: str,
+                       waist_height: float = STAND_WAIST_HEIGHT,
+                       foot_half_width: float | None = None) -> np.ndarray:
+    """Add a standing keyframe (see :func:`stand_joint_angles`) with the soles on
+    the floor and the actuator targets at the pose; returns its joint angles."""
+    q = stand_joint_angles(waist_height, foot_half_width)
+    spec.add_key(name=name, qpos=[0.0, 0.0, waist_height, 1.0, 0.0, 0.0, 0.0, *q],
+                 ctrl=list(q))
+    return q
 
 
 def compile_coman(floor: bool = True) -> mujoco.MjModel:

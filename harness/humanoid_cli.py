@@ -1,0 +1,159 @@
+"""Typer commands for the MuJoCo COMAN: ``tmh robot`` and ``tmh view``.
+
+``harness/cli.py`` registers them (``app.command()(robot)``, ``app.command()(view)``);
+they are plain functions with Typer annotations, importable and testable alone.
+
+- :func:`robot` prints COMAN's figures (``robot_summary``) as JSON, writes the
+  compiled MJCF (``spec.to_xml()``) and renders a PNG offscreen. Offscreen GL needs
+  a backend: ``MUJOCO_GL`` as set, else EGL, then OSMesa, each tried in a child
+  process (a failing GL driver may crash its process); with none working the
+  command says so and exits 1.
+- :func:`view` runs an experiment's trial (humanoid plant) in MuJoCo's passive
+  viewer, paced to real time, when a display exists; otherwise it says so.
+"""
+
+import json
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+#: Offscreen GL backends tried in turn when ``MUJOCO_GL`` is unset.
+GL_BACKENDS = ("egl", "osmesa")
+#: Image size of ``tmh robot --png`` [pixels].
+PNG_SIZE = (720, 960)  # height, width
+
+
+def _fail(message: str, code: int = 1) -> None:
+    typer.echo(message, err=True)
+    raise typer.Exit(code)
+
+
+def write_png(path: Path, pixels) -> None:
+    """Write an RGB image (h, w, 3) of uint8 as a PNG (no imaging library needed)."""
+    h, w, _ = pixels.shape
+    raw = b"".join(b"\x00" + bytes(pixels[row]) for row in range(h))
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        body = kind + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
+
+    Path(path).write_bytes(b"\x89PNG\r\n\x1a\n"
+                           + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+                           + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
+
+
+def _render_png_here(png: Path) -> None:
+    """Render COMAN standing from the tracking camera (needs ``MUJOCO_GL`` set)."""
+    import mujoco
+
+    from walking.sim.coman import constants as C
+    from walking.sim.coman.model import compile_coman
+
+    model = compile_coman()
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(C.STAND_KEYFRAME).id)
+    mujoco.mj_forward(model, data)
+    with mujoco.Renderer(model, *PNG_SIZE) as renderer:
+        renderer.update_scene(data, camera="track")
+        write_png(png, renderer.render())
+
+
+def render_png(png: Path) -> str | None:
+    """Render the PNG with the first GL backend that works; returns its name, or
+    None when none does. Each try runs in a child process."""
+    backends = [os.environ["MUJOCO_GL"]] if os.environ.get("MUJOCO_GL") else list(GL_BACKENDS)
+    for backend in backends:
+        env = {**os.environ, "MUJOCO_GL": backend}
+        if backend == "osmesa":
+            env.setdefault("PYOPENGL_PLATFORM", "osmesa")
+        code = ("import sys; from pathlib import Path; from harness.humanoid_cli import "
+                "_render_png_here; _render_png_here(Path(sys.argv[1]))")
+        try:
+            done = subprocess.run([sys.executable, "-c", code, str(png)], env=env,
+                                  capture_output=True, timeout=120)
+        except subprocess.TimeoutExpired:
+            continue
+        if done.returncode == 0 and Path(png).is_file():
+            return backend
+    return None
+
+
+def robot(
+    xml: Annotated[Path | None, typer.Option(help="Write the compiled MJCF here.")] = None,
+    png: Annotated[Path | None, typer.Option(help="Render COMAN standing to this PNG.")] = None,
+) -> None:
+    """Print COMAN's masses, sizes and three-mass parameters as JSON; optionally
+    write its MJCF and an offscreen render."""
+    from walking.sim.coman.model import build_coman
+    from walking.sim.coman.summary import robot_summary
+
+    spec = build_coman()
+    model = spec.compile()
+    typer.echo(json.dumps(robot_summary(model), indent=2))
+    if xml is not None:
+        xml.write_text(spec.to_xml())
+        typer.echo(f"wrote {xml}", err=True)
+    if png is not None:
+        backend = render_png(png)
+        if backend is None:
+            tried = os.environ.get("MUJOCO_GL") or " and ".join(GL_BACKENDS)
+            _fail(f"cannot render {png}: no offscreen OpenGL here (tried MUJOCO_GL={tried}); "
+                  "install EGL or OSMesa drivers (e.g. libegl1, libosmesa6) or set MUJOCO_GL")
+        typer.echo(f"wrote {png} (MUJOCO_GL={backend})", err=True)
+
+
+def has_display() -> bool:
+    """Whether an interactive window can open (macOS and Windows always can)."""
+    if sys.platform in ("darwin", "win32"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def view(experiment: Annotated[Path, typer.Argument(help="Experiment TOML (humanoid plant).")]
+         ) -> None:
+    """Run an experiment's trial on COMAN in MuJoCo's viewer, in real time."""
+    from harness.config import ConfigError, load_experiment
+
+    try:
+        exp, _ = load_experiment(experiment)
+    except ConfigError as error:
+        _fail(str(error), 2)
+    if exp.plant.kind != "humanoid":
+        _fail(f'{experiment}: plant.kind is "{exp.plant.kind}"; the viewer shows the '
+              'humanoid (plant = { kind = "humanoid" })', 2)
+    if not has_display():
+        _fail("no display: tmh view needs a window (DISPLAY or WAYLAND_DISPLAY); "
+              "use `tmh run` for the log, or `tmh robot --png` for an offscreen image")
+    import mujoco.viewer
+
+    from harness.humanoid_trial import run_humanoid_trial
+
+    handle = {}
+    start = time.perf_counter()
+
+    def on_cycle(robot) -> bool:
+        if "viewer" not in handle:
+            handle["viewer"] = mujoco.viewer.launch_passive(robot.model, robot.data)
+        v = handle["viewer"]
+        ahead = robot.time - (time.perf_counter() - start)
+        if ahead > 0:
+            time.sleep(ahead)
+        v.sync()
+        return v.is_running()
+
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            result = run_humanoid_trial(exp, Path(tmp), on_cycle=on_cycle)
+        finally:
+            if "viewer" in handle:
+                handle["viewer"].close()
+    typer.echo(json.dumps({k: result.metrics[k] for k in
+                           ("fell", "fall_reason", "duration_s", "distance_walked_m")}))

@@ -1,0 +1,523 @@
+"""One trial on the MuJoCo COMAN: build robot and framework from a config, loop, record.
+
+The robot, the planner, the estimator, the MPC settings, the IK, the joint gains
+and the control period are the same for both models; only the model (and where
+its masses sit on the robot, ``walking.humanoid.geometry.MassMap``) changes. The
+three-mass parameters and the LIPM's COM height come from the compiled model in
+the walking pose (``robot_summary``), never from the config.
+
+Each control period: the sensors (joint encoders, IMU attitude, ankle F/T) give
+the mass positions and the ZMP in the plan frame; the framework runs the state
+machine, planner, estimator and MPC; its command strategy turns the model's
+solution into waist and feet targets at ``plant.ik_substeps`` instants; the IK
+turns those into joint targets, which MuJoCo's position actuators track at the
+physics rate (one ``mj_step(nstep=k)`` per substep). Ground truth is used for the
+log and the metrics only, unless ``plant.ground_truth_state`` says otherwise.
+
+The MCAP log (``log.mcap``) holds:
+
+- ``/control`` every cycle: the framework's whole :class:`~walking.framework.Telemetry`;
+- ``/robot`` every cycle: true COM and waist pose, the ZMP measured by the ankle
+  sensors (plan and world frame), the ZMP the controller's model predicted for
+  this instant one cycle earlier, measured and true mass positions, the targets;
+- ``/robot/zmp_models`` every cycle (one cycle late, for the central difference):
+  the ZMP each model (three-mass eq. (4) on the true leg and torso COMs, LIPM on
+  the true COM) gives for the true motion, beside the ankle sensors' ZMP;
+- ``/events``: phase changes, pushes, IK clipping, the fall;
+- attachments ``trial.json`` and ``model.xml`` (the compiled MJCF), provenance.
+
+``recording.plant_decimation`` and ``recording.visual`` do not apply here yet: the
+robot is logged once per control period and there is no Foxglove scene.
+"""
+
+import dataclasses
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from harness.config import Experiment, PathScenario
+from harness.metrics import TrialTrace, trial_metrics
+from harness.provenance import provenance
+from harness.recording import McapRecorder
+from harness.trial import (
+    TrialResult,
+    framework_settings,
+    pushes,
+    trial_end,
+)
+from harness.trial import footsteps as path_footsteps
+from walking.exceptions import SolverError
+from walking.framework import Telemetry, WalkingFramework
+from walking.humanoid.command import WaistFeetCommand
+from walking.humanoid.frames import Measurement, PlanFrame, measure, yaw_of
+from walking.humanoid.geometry import BodyGeometry, MassMap, rotate
+from walking.humanoid.ik import joint_targets, roll_pitch
+from walking.models import GRAVITY, LipmModel, ThreeMassModel
+from walking.planning.footsteps import (
+    Footstep,
+    Side,
+    plan_footsteps_from_commands,
+    plan_straight_footsteps,
+)
+from walking.planning.gait import FootGeometry, GaitPlan, side_index
+from walking.planning.support import distance_outside
+from walking.sim.coman import constants as C
+from walking.sim.coman.figures import matrix_to_quat, quat_to_matrix, rot_x, rot_y, rot_z
+from walking.sim.coman.humanoid import ComanHumanoid, HumanoidObservation
+from walking.sim.coman.kinematics import leg_geometry
+from walking.sim.coman.model import (
+    STAND_WAIST_HEIGHT,
+    add_stand_keyframe,
+    build_coman,
+    sole_box,
+)
+from walking.sim.coman.sensors import base_orientation_from_imu, measured_zmp, tilt_of
+from walking.sim.coman.statics import StaticTorques
+from walking.sim.coman.summary import robot_summary, three_mass_model
+from walking.state_machine import PhaseTimings
+
+#: The keyframe the trial starts from: standing on the plan's first pair of feet.
+WALK_KEYFRAME = "walk"
+
+
+def body_geometry(summary: dict, waist_height: float) -> BodyGeometry:
+    """The figures the humanoid glue needs, from ``robot_summary`` and the leg
+    kinematics (sole boxes, hip centres, ankle height)."""
+    tm = summary["three_mass"]
+    return BodyGeometry(
+        sole_offsets=np.array([sole_box(s)[0][:2] for s in C.FEET]),
+        ankle_height=leg_geometry("left").ankle_to_sole,
+        waist_height=waist_height,
+        hips=np.array([leg_geometry(s).hip for s in C.FEET]),
+        leg_com_offsets=np.array(tm["leg_com_offsets"]),
+        torso_com_offset=np.array(tm["torso_com_offset"][:2]),
+        leg_masses=np.array(summary["leg_masses"]),
+        torso_mass=float(summary["torso_mass"]),
+    )
+
+
+def humanoid_footsteps(exp: Experiment, geometry: BodyGeometry) -> list[Footstep]:
+    """The scenario's footsteps as sole centres, starting from the standing pose.
+
+    The robot stands with its waist origin at the world origin, so the first pair
+    of sole centres is ``gait.half_width_m`` to either side of the sole offset.
+    A walk with ``turn_rad_per_step`` or ``lateral_m`` is command-driven walking
+    (one command per step, then a closing step beside the last foot).
+    """
+    s, half = exp.scenario, exp.gait.half_width_m
+    if isinstance(s, PathScenario):
+        return path_footsteps(exp)
+    x0, y0 = geometry.sole_offsets.mean(axis=0)
+    if not (s.turn_rad_per_step or s.lateral_m):
+        return plan_straight_footsteps(s.n_steps, s.step_length_m, half,
+                                       start_xy=(float(x0), float(y0)))
+    left = Footstep(float(x0), float(y0) + half, 0.0, Side.LEFT)
+    right = Footstep(float(x0), float(y0) - half, 0.0, Side.RIGHT)
+    commands = [[s.step_length_m, s.lateral_m, s.turn_rad_per_step]] * s.n_steps
+    if s.n_steps:
+        commands.append([0.0, 0.0, 0.0])  # the trailing foot closes beside the last
+    first = Side.LEFT if s.lateral_m > 0 else Side.RIGHT  # step out first
+    return plan_footsteps_from_commands(left, right, np.reshape(commands, (-1, 3)), half,
+                                        first_swing=first)
+
+
+@dataclass(frozen=True)
+class HumanoidSetup:
+    """Everything built from the config before the first cycle.
+
+    Attributes:
+        spec: The model's spec (for the MJCF attachment).
+        model: The compiled COMAN, with the walking keyframe.
+        summary: ``robot_summary`` in the walking pose.
+        geometry: The figures the humanoid glue needs.
+        controller: The controller's model (three-mass or LIPM).
+        mass_map: Where that model's masses are on the robot.
+        three_mass: COMAN's three-mass model (for the ZMP comparison, either way).
+        plan: The gait plan (footsteps are sole centres).
+        stand: The walking pose's 23 joint angles (waist and arms stay there).
+    """
+
+    spec: mujoco.MjSpec
+    model: mujoco.MjModel
+    summary: dict
+    geometry: BodyGeometry
+    controller: ThreeMassModel | LipmModel
+    mass_map: MassMap
+    three_mass: ThreeMassModel
+    plan: GaitPlan
+    stand: np.ndarray
+
+
+def build_setup(exp: Experiment) -> HumanoidSetup:
+    """Compile COMAN in the walking pose and derive the models and the plan from it."""
+    p, g = exp.plant, exp.gait
+    waist_height = p.waist_height_m or STAND_WAIST_HEIGHT
+    spec = build_coman()
+    spec.option.timestep = p.physics_dt_s
+    stand = add_stand_keyframe(spec, WALK_KEYFRAME, waist_height, g.half_width_m)
+    model = spec.compile()
+    summary = robot_summary(model, WALK_KEYFRAME)
+    tol = 1e-9
+    if (g.foot_length_m > summary["foot_length"] + tol
+            or g.foot_width_m > summary["foot_width"] + tol):
+        raise ValueError(
+            f"gait.foot_length_m x foot_width_m ({g.foot_length_m} x {g.foot_width_m} m) "
+            f"exceed COMAN's sole ({summary['foot_length']:.3f} x "
+            f"{summary['foot_width']:.3f} m): the ZMP bounds would leave the foot")
+    geometry = body_geometry(summary, waist_height)
+    three_mass = three_mass_model(model, WALK_KEYFRAME)
+    if exp.model == "three_mass":
+        controller, mass_map = three_mass, MassMap.three_mass(geometry)
+    else:
+        controller = LipmModel(mass=summary["total_mass"], com_height=summary["com_height"])
+        mass_map = MassMap.lipm(geometry)
+    plan = GaitPlan(
+        humanoid_footsteps(exp, geometry),
+        PhaseTimings(g.initialize_s, g.single_support_s, g.double_support_s),
+        FootGeometry(g.foot_length_m, g.foot_width_m, g.zmp_scale, g.swing_height_m),
+        com_height=g.com_height_m or summary["com_height"], t_start=g.start_s)
+    return HumanoidSetup(spec, model, summary, geometry, controller, mass_map, three_mass,
+                         plan, stand)
+
+
+class Sensing:
+    """Turns observations into plan-frame measurements and plan-frame ground truth."""
+
+    def __init__(self, setup: HumanoidSetup, ground_truth: bool):
+        self.setup, self.ground_truth = setup, ground_truth
+        self._ankle_up = np.array([0.0, 0.0, setup.geometry.ankle_height])
+        self._masses = np.array([*setup.summary["leg_masses"], setup.summary["torso_mass"]])
+        self._lipm = setup.controller.leg_indices is None
+        self._last_zmp: np.ndarray | None = None
+
+    def planned_support(self, t: float) -> tuple[int, np.ndarray, float]:
+        """Support foot at ``t``, its planned ankle (3,) and heading."""
+        phase = self.setup.plan.phase_at(t)
+        foot = phase.stance
+        sole = np.array([foot.x, foot.y, 0.0])
+        ankle = self.setup.geometry.ankles_of_soles(
+            np.stack([sole, sole]), np.array([foot.yaw, foot.yaw]))[0]
+        return side_index(foot.side), ankle, foot.yaw
+
+    def true_ankle(self, obs: HumanoidObservation, side: int) -> np.ndarray:
+        """True ankle centre (3,) in the world."""
+        return obs.true_sole_positions[side] + obs.true_ft_rotations[side] @ self._ankle_up
+
+    def measure(self, obs: HumanoidObservation) -> Measurement:
+        """The framework's measurements (plan frame, or world with ground truth)."""
+        stance, ankle, yaw = self.planned_support(obs.time)
+        if self.ground_truth:
+            R_w = quat_to_matrix(obs.true_waist_quat)
+            ankle = self.true_ankle(obs, stance)
+            yaw = yaw_of(obs.true_ft_rotations[stance])
+        else:
+            R_w = quat_to_matrix(base_orientation_from_imu(obs.imu_quat))
+        m = measure(self.setup.mass_map, obs.joint_positions, R_w, obs.ankle_forces,
+                    obs.ankle_torques, stance, ankle, yaw)
+        if np.all(np.isfinite(m.zmp)):
+            self._last_zmp = m.zmp
+        else:  # no foot loaded (before the first physics step): the last reading,
+            # else the plan's ZMP
+            zmp = (self._last_zmp if self._last_zmp is not None
+                   else self.setup.plan.sample(np.array([obs.time])).zmp[0])
+            m = dataclasses.replace(m, zmp=zmp)
+        return m
+
+    def truth_frame(self, obs: HumanoidObservation) -> PlanFrame:
+        """World to plan frame through the true support ankle."""
+        stance, ankle, yaw = self.planned_support(obs.time)
+        return PlanFrame.at_support(ankle, yaw, self.true_ankle(obs, stance),
+                                    obs.true_ft_rotations[stance])
+
+    def true_parts(self, obs: HumanoidObservation) -> dict[str, np.ndarray]:
+        """True COMs (world, (x, y, z)): legs (2, 3), torso (3,), whole body (3,)."""
+        legs = obs.true_leg_coms
+        m_l, m_t = self._masses[:2], self._masses[2]
+        total = self._masses.sum()
+        torso = (total * obs.true_com - m_l @ legs) / m_t
+        return {"legs": legs, "torso": torso, "com": obs.true_com}
+
+    def true_masses(self, obs: HumanoidObservation, frame: PlanFrame) -> np.ndarray:
+        """The model's masses (left, torso, right) in truth, plan frame, (3, 2): the
+        torso mass for the three-mass model, the whole-body COM for the LIPM."""
+        parts = self.true_parts(obs)
+        torso = parts["com"] if self._lipm else parts["torso"]
+        points = frame.point(np.stack([parts["legs"][0], torso, parts["legs"][1]]))
+        return points[:, :2]
+
+
+class ZmpComparison:
+    """Each model's ZMP for the true motion, against the ankle sensors' ZMP.
+
+    Three-mass: eq. (4) on the true leg and torso COMs at the model's heights;
+    LIPM: cart-table on the true COM at its height. Accelerations are central
+    differences over the control period, so the result is one period late.
+    """
+
+    def __init__(self, three_mass: ThreeMassModel, com_height: float, dt: float):
+        self._m = three_mass.masses[[0, 1, 2]]  # legs equal: (left, torso, right)
+        self._z = three_mass.heights
+        self._zc, self._dt = com_height, dt
+        self._history: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def add(self, t: float, masses: np.ndarray, com: np.ndarray, zmp: np.ndarray
+            ) -> dict | None:
+        """Add true masses (3, 2) (left, torso, right), COM (2,) and F/T ZMP (2,) at
+        ``t``; returns the comparison at the previous sample once there are three."""
+        self._history = [*self._history[-2:], (t, masses, com, zmp)]
+        if len(self._history) < 3:
+            return None
+        (_, x0, c0, _), (t1, x1, c1, z1), (_, x2, c2, _) = self._history
+        a = (x2 - 2 * x1 + x0) / self._dt**2
+        ac = (c2 - 2 * c1 + c0) / self._dt**2
+        M = self._m.sum()
+        three = (self._m @ x1 - (self._m * self._z) @ a / GRAVITY) / M
+        lipm = c1 - self._zc * ac / GRAVITY
+        return {"time": t1, "zmp_measured": z1, "zmp_three_mass": three, "zmp_lipm": lipm}
+
+
+class HumanoidLog:
+    """The trial's MCAP log (see the module docstring), or nothing when disabled."""
+
+    def __init__(self, exp: Experiment, path: Path):
+        self._rec = (McapRecorder(path, exp.recording.flush_every_s)
+                     if exp.recording.enabled else None)
+        self._last_state = None
+
+    def __enter__(self) -> "HumanoidLog":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._rec is not None:
+            self._rec.finish()
+
+    def start(self, exp: Experiment, setup: HumanoidSetup) -> None:
+        """Config, model, provenance, the derived parameters and the pushes."""
+        rec = self._rec
+        if rec is None:
+            return
+        rec.attach("trial.json", "application/json", exp.model_dump_json(indent=2).encode())
+        rec.attach("model.xml", "application/xml", setup.spec.to_xml().encode())
+        rec.metadata("provenance", provenance(exp.seed))
+        rec.metadata("robot", {k: json.dumps(v) for k, v in setup.summary.items()})
+        rec.log("/robot/setup", 0.0, {
+            "model": exp.model, "masses": setup.controller.masses,
+            "heights": setup.controller.heights, "torso_offset": setup.mass_map.torso_offset,
+            "hip_shift": setup.mass_map.hip_shift,
+            "footsteps": [[f.x, f.y, f.yaw, f.side.value] for f in setup.plan.footsteps],
+            "ground_truth_state": exp.plant.ground_truth_state})
+        for push in pushes(exp):
+            rec.event(push.start_s, f"push start: {push.force_n} N for {push.duration_s} s")
+            rec.event(push.start_s + push.duration_s, "push end")
+
+    def event(self, time_s: float, text: str, level: str = "info") -> None:
+        """An event on /events."""
+        if self._rec is not None:
+            self._rec.event(time_s, text, level)
+
+    def cycle(self, tel: Telemetry, robot: dict, zmp_models: dict | None) -> None:
+        """One control cycle."""
+        rec = self._rec
+        if rec is None:
+            return
+        if tel.state != self._last_state:
+            rec.event(tel.time, f"{tel.state.name} (step {tel.step})")
+            self._last_state = tel.state
+        rec.log("/control", tel.time, {n: getattr(tel, n) for n in tel.__dataclass_fields__})
+        rec.log("/robot", tel.time, robot)
+        if zmp_models is not None:
+            rec.log("/robot/zmp_models", zmp_models["time"], zmp_models)
+
+
+class PhasePolygons:
+    """The plan's support and reach polygons at a time, computed once per phase."""
+
+    def __init__(self, plan: GaitPlan):
+        self._plan, self._key, self._value = plan, None, None
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        key = self._plan.phase_at(t).t_start
+        if key != self._key:
+            self._key = key
+            self._value = (self._plan.support_polygon(t), self._plan.reach_polygon(t))
+        return self._value
+
+
+def _write_json(path: Path, data: dict) -> None:
+    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def _rms(values: list) -> float:
+    a = np.asarray(values, dtype=float)
+    a = a[np.all(np.isfinite(a), axis=-1)] if a.ndim > 1 else a[np.isfinite(a)]
+    return float(np.sqrt(np.mean(np.sum(a**2, axis=-1)))) if a.size else 0.0
+
+
+def run_humanoid_trial(exp: Experiment, directory: Path, *,
+                       on_cycle: Callable[[ComanHumanoid], bool] | None = None
+                       ) -> TrialResult:
+    """Simulate one trial on COMAN, record it and measure it.
+
+    Args:
+        exp: The trial's configuration (``plant.kind = "humanoid"``).
+        directory: Trial directory to create (log.mcap, metrics.json, status.json).
+        on_cycle: Called with the robot after every control period (a viewer);
+            returning False stops the trial early (recorded as such).
+    """
+    directory.mkdir(parents=True, exist_ok=True)
+    _write_json(directory / "status.json", {"status": "running"})
+    setup = build_setup(exp)
+    plan, dt = setup.plan, exp.controller.control_dt_s
+    robot = ComanHumanoid(setup.model)
+    obs = robot.reset(WALK_KEYFRAME)
+    for push in pushes(exp):
+        robot.set_push(push.start_s, push.duration_s, [*push.force_n, 0.0])
+    sensing = Sensing(setup, exp.plant.ground_truth_state)
+    command = WaistFeetCommand(setup.controller, plan, setup.mass_map, dt,
+                               exp.plant.ik_substeps)
+    framework = WalkingFramework(setup.controller, plan, framework_settings(exp),
+                                 command=command,
+                                 initial_measurement=sensing.measure(obs).measured)
+    statics = StaticTorques(setup.model) if exp.plant.gravity_compensation else None
+    comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
+    zmp_row = setup.controller.output_names.index("zmp")
+    physical = [1] if setup.controller.leg_indices is None else None
+    end = trial_end(exp, plan)
+    polygons = PhasePolygons(plan)
+    trace, reason = TrialTrace(), None
+    extra = {"predicted": [], "models": {"three_mass": [], "lipm": []}}
+    start_com, start_yaw = obs.true_com[:2].copy(), yaw_of(quat_to_matrix(obs.true_waist_quat))
+    yaw, last_yaw, ik_clipped, peak_torque = 0.0, start_yaw, 0, 0.0
+    predicted = None
+    wall = time.perf_counter()
+    with HumanoidLog(exp, directory / "log.mcap") as log:
+        log.start(exp, setup)
+        try:
+            while obs.time < end - 1e-9:
+                t = obs.time
+                m = sensing.measure(obs)
+                try:
+                    targets, tel = framework.step(t, m.measured)
+                except SolverError as error:  # the controller gave up: that is a fall
+                    reason = f"MPC failed: {error}"
+                    log.event(t, f"fall: {reason}", "error")
+                    break
+                roll, pitch = roll_pitch(m.waist_rotation)
+                gain = exp.plant.tilt_gain
+                tilt = (-gain * roll, -gain * pitch)
+                q, exact = joint_targets(targets, setup.stand, tilt)
+                if statics is not None:  # hold the planned pose under the planned loads
+                    j = len(q) // 2
+                    share, cops = targets.support_loads(j)
+                    R = rot_z(targets.waist_yaw[j]) @ rot_y(tilt[1]) @ rot_x(tilt[0])
+                    q += statics.target_offsets(targets.waist[j], matrix_to_quat(R), q[j],
+                                                share * statics.weight, cops)
+                if not exact:
+                    if not ik_clipped:
+                        log.event(t, "IK clipped a joint or a target was out of reach",
+                                  "warning")
+                    ik_clipped += 1
+                frame = sensing.truth_frame(obs)
+                true_masses = sensing.true_masses(obs, frame)
+                true_com = frame.point(obs.true_com)[:2]
+                true_vel = rotate(frame.yaw, obs.true_com_velocity[:2])
+                world_zmp = measured_zmp(obs)[:2]
+                parts = sensing.true_parts(obs)
+                models = comparison.add(t, np.stack([parts["legs"][0][:2], parts["torso"][:2],
+                                                     parts["legs"][1][:2]]),
+                                        parts["com"][:2], world_zmp)
+                if models is not None:
+                    extra["models"]["three_mass"].append(models["zmp_three_mass"]
+                                                         - models["zmp_measured"])
+                    extra["models"]["lipm"].append(models["zmp_lipm"] - models["zmp_measured"])
+                if predicted is not None:
+                    extra["predicted"].append(predicted - m.zmp)
+                support, reach = polygons(t)
+                outside = distance_outside(m.zmp, support)
+                capture = true_com + true_vel / plan.omega
+                waist_R = quat_to_matrix(obs.true_waist_quat)
+                wyaw = yaw_of(waist_R)
+                yaw += math.remainder(wyaw - last_yaw, 2 * math.pi)
+                last_yaw = wyaw
+                log.cycle(tel, {
+                    "true_com": obs.true_com, "true_com_velocity": obs.true_com_velocity,
+                    "waist_position": obs.true_waist_position,
+                    "waist_quat": obs.true_waist_quat, "waist_tilt_rad": tilt_of(waist_R),
+                    "waist_yaw_rad": start_yaw + yaw,
+                    "sole_positions": obs.true_sole_positions,
+                    "zmp_measured": m.zmp, "zmp_measured_world": world_zmp,
+                    "zmp_predicted": predicted if predicted is not None else m.zmp,
+                    "zmp_estimated": tel.estimated_zmp,
+                    "measured_masses": m.masses, "true_masses": true_masses,
+                    "true_com_plan": true_com, "waist_target": targets.waist[-1],
+                    "waist_measured": m.waist, "ankle_targets": targets.ankles[-1],
+                    "joint_positions": obs.joint_positions, "joint_targets": q[-1],
+                    "ik_exact": exact, "push_force": obs.push_force,
+                    "plan_frame_yaw_rad": frame.yaw,
+                    "support_slip": frame.target - frame.anchor,
+                    "peak_torque_nm": float(np.abs(robot.data.actuator_force).max()),
+                }, models)
+                peak_torque = max(peak_torque, float(np.abs(robot.data.actuator_force).max()))
+                trace.time.append(t)
+                trace.true_zmp.append(m.zmp)
+                trace.zmp_reference.append(tel.zmp_reference)
+                trace.zmp_outside.append(outside)
+                trace.solve_ms.append(1e3 * float(tel.solve_time_s.sum()))
+                trace.slack.append(float(tel.slack.max()))
+                truth = np.concatenate([true_masses.T, m.zmp[:, None]], axis=1)
+                trace.measurement_error.append(m.measured - truth)
+                trace.com.append(true_com)
+                order = physical or ([0, 1, 2] if tel.stance_side == 0 else [2, 1, 0])
+                trace.estimate_error.append(tel.estimated_masses - true_masses[order])
+                trace.capture_outside.append(distance_outside(capture, reach))
+                predicted = tel.predicted_outputs[:, 0, zmp_row].copy()
+
+                obs = robot.step_targets(q, dt)
+                reason = robot.fallen()
+                if reason:
+                    log.event(obs.time, f"fall: {reason}", "error")
+                    break
+                if on_cycle is not None and not on_cycle(robot):
+                    log.event(obs.time, "stopped by the viewer", "warning")
+                    break
+            if reason is None:
+                log.event(obs.time, "trial complete")
+        except BaseException as error:  # the log is closed by the recorder either way
+            stopped = isinstance(error, KeyboardInterrupt | SystemExit)
+            _write_json(directory / "status.json", {
+                "status": "interrupted" if stopped else "error",
+                "error": f"{type(error).__name__}: {error}", "time_s": obs.time})
+            raise
+    wall = time.perf_counter() - wall
+    metrics = trial_metrics(trace, fell=reason is not None, fall_reason=reason)
+    metrics.update(_humanoid_metrics(exp, obs, start_com, yaw, wall, extra, ik_clipped,
+                                     peak_torque))
+    _write_json(directory / "metrics.json", metrics)
+    _write_json(directory / "status.json", {"status": "done"})
+    return TrialResult(directory, metrics)
+
+
+def _humanoid_metrics(exp: Experiment, obs: HumanoidObservation, start_com: np.ndarray,
+                      heading: float, wall: float, extra: dict, ik_clipped: int,
+                      peak_torque: float) -> dict:
+    distance = float(np.linalg.norm(obs.true_com[:2] - start_com))
+    walking = max(obs.time - exp.gait.start_s, 1e-9)
+    return {
+        "distance_walked_m": distance,
+        "mean_speed_mps": distance / walking,
+        "heading_change_rad": float(heading),
+        "zmp_prediction_rms_error_m": _rms(extra["predicted"]),
+        "zmp_model_rms_error_three_mass_m": _rms(extra["models"]["three_mass"]),
+        "zmp_model_rms_error_lipm_m": _rms(extra["models"]["lipm"]),
+        "realtime_factor": float(obs.time / wall) if wall > 0 else 0.0,
+        "simulated_s": float(obs.time),
+        "wall_time_s": float(wall),
+        "ik_clipped_cycles": int(ik_clipped),
+        "peak_joint_torque_nm": float(peak_torque),
+    }

@@ -1,0 +1,110 @@
+"""The humanoid harness without long simulations: config, footsteps, setup, CLI."""
+
+import json
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+pytest.importorskip("mujoco")
+
+import typer  # noqa: E402
+
+from harness import humanoid_cli  # noqa: E402
+from harness.config import load_experiment  # noqa: E402
+from harness.humanoid_trial import build_setup, humanoid_footsteps  # noqa: E402
+from walking.models import LipmModel, ThreeMassModel  # noqa: E402
+from walking.planning.footsteps import Side  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def experiment(name: str, *overrides: str):
+    return load_experiment(ROOT / "experiments" / f"{name}.toml", list(overrides))[0]
+
+
+def test_models_and_com_height_come_from_the_compiled_robot():
+    three = build_setup(experiment("walk_forward"))
+    lipm = build_setup(experiment("walk_forward", "model=lipm"))
+    assert isinstance(three.controller, ThreeMassModel)
+    assert isinstance(lipm.controller, LipmModel)
+    s = three.summary
+    assert three.controller.m_torso == pytest.approx(s["torso_mass"])
+    assert three.controller.z_torso == pytest.approx(s["three_mass"]["z_torso"])
+    assert lipm.controller.com_height == pytest.approx(s["com_height"])
+    assert lipm.controller.mass == pytest.approx(s["total_mass"])
+    assert three.plan.omega == pytest.approx(np.sqrt(9.81 / s["com_height"]))
+    np.testing.assert_allclose(three.mass_map.torso_offset,
+                               s["three_mass"]["torso_com_offset"][:2])
+    np.testing.assert_array_equal(lipm.mass_map.torso_offset, 0.0)
+
+
+def test_footsteps_are_sole_centres_from_the_standing_pose():
+    exp = experiment("walk_forward", "scenario.n_steps=3")
+    setup = build_setup(exp)
+    steps = setup.plan.footsteps
+    assert [(f.x, f.y) for f in steps[:2]] == [(0.03, 0.0726), (0.03, -0.0726)]
+    assert steps[-1].x == pytest.approx(0.33)
+
+
+def test_turning_and_lateral_walks_use_commands_and_close_the_feet():
+    turn = experiment("walk_turn", "scenario.n_steps=4")
+    steps = humanoid_footsteps(turn, build_setup(turn).geometry)
+    assert len(steps) == 2 + 4 + 1
+    assert steps[-2].yaw == pytest.approx(0.2) and steps[-1].yaw == pytest.approx(0.2)
+    side = experiment("walk_lateral", "scenario.n_steps=4")
+    steps = humanoid_footsteps(side, build_setup(side).geometry)
+    assert steps[2].side is Side.LEFT  # stepping out first
+    assert np.mean([f.y for f in steps[-2:]]) == pytest.approx(4 * 0.03)
+
+
+def test_a_plan_sole_larger_than_comans_is_refused():
+    with pytest.raises(ValueError, match="exceed COMAN's sole"):
+        build_setup(experiment("walk_forward", "gait.foot_length_m=0.3"))
+
+
+def test_png_writer_writes_a_valid_png(tmp_path):
+    pixels = np.zeros((2, 3, 3), dtype=np.uint8)
+    pixels[1, 2] = [255, 0, 0]
+    humanoid_cli.write_png(tmp_path / "a.png", pixels)
+    data = (tmp_path / "a.png").read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    idat = data.index(b"IDAT")
+    length = int.from_bytes(data[idat - 4:idat], "big")
+    raw = zlib.decompress(data[idat + 4: idat + 4 + length])
+    assert raw == b"\x00" + bytes(9) + b"\x00" + bytes(6) + bytes([255, 0, 0])
+
+
+def _app() -> typer.Typer:
+    app = typer.Typer()
+    app.command()(humanoid_cli.robot)
+    app.command()(humanoid_cli.view)
+    return app
+
+
+def test_robot_prints_the_summary_and_writes_the_mjcf(tmp_path):
+    result = CliRunner().invoke(_app(), ["robot", "--xml", str(tmp_path / "coman.xml")])
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout[: result.stdout.rindex("}") + 1])
+    assert summary["total_mass"] == pytest.approx(31.46, abs=0.01)
+    assert "<mujoco" in (tmp_path / "coman.xml").read_text()
+
+
+def test_robot_png_renders_or_says_why_not(tmp_path, monkeypatch):
+    monkeypatch.setattr(humanoid_cli, "render_png", lambda png: None)
+    result = CliRunner().invoke(_app(), ["robot", "--png", str(tmp_path / "a.png")])
+    assert result.exit_code == 1
+    assert "no offscreen OpenGL" in result.output
+
+
+def test_view_without_a_display_says_so(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr(humanoid_cli.sys, "platform", "linux")
+    result = CliRunner().invoke(_app(), ["view", str(ROOT / "experiments/walk_forward.toml")])
+    assert result.exit_code == 1
+    assert "no display" in result.output
+    result = CliRunner().invoke(_app(), ["view", str(ROOT / "experiments/tracking.toml")])
+    assert result.exit_code == 2

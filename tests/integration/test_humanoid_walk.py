@@ -1,0 +1,101 @@
+"""Closed-loop runs of real MuJoCo: COMAN stands and walks with both models.
+
+Each test is a few simulated seconds of an experiment file shortened with
+overrides (the acceptance runs are the files themselves, 30 s each, see the
+README). Settings are the files', identical for both models.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+
+pytest.importorskip("mujoco")
+
+from harness.config import load_experiment  # noqa: E402
+from harness.humanoid_trial import run_humanoid_trial  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+MODELS = ["three_mass", "lipm"]
+
+
+def trial(tmp_path: Path, name: str, *overrides: str, record: bool = False) -> dict:
+    """Metrics of one shortened humanoid trial (recording off unless asked)."""
+    extra = [] if record else ["recording.enabled=false"]
+    exp, _ = load_experiment(ROOT / "experiments" / f"{name}.toml", [*overrides, *extra])
+    return run_humanoid_trial(exp, tmp_path / "trial").metrics
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_stands_ten_seconds(tmp_path, model):
+    m = trial(tmp_path, "walk_in_place", f"model={model}", "scenario.n_steps=0",
+              "scenario.settle_s=9.5")
+    assert m["fell"] is False
+    assert m["simulated_s"] == pytest.approx(10.0)
+    assert m["distance_walked_m"] < 0.02
+    assert m["zmp_rms_error_m"] < 0.02
+    assert m["ik_clipped_cycles"] == 0
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_walks_in_place(tmp_path, model):
+    m = trial(tmp_path, "walk_in_place", f"model={model}", "scenario.n_steps=4",
+              "scenario.settle_s=0.3")
+    assert m["fell"] is False
+    assert m["distance_walked_m"] < 0.05
+    assert m["peak_joint_torque_nm"] < 50.0
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_walks_forward(tmp_path, model):
+    m = trial(tmp_path, "walk_forward", f"model={model}", "scenario.n_steps=5",
+              "scenario.settle_s=0.3")
+    assert m["fell"] is False
+    assert 0.35 < m["distance_walked_m"] < 0.7  # 5 steps of 0.1 m planned
+    assert abs(m["heading_change_rad"]) < 0.1
+
+
+def test_turns_and_steps_sideways(tmp_path):
+    turn = trial(tmp_path / "turn", "walk_turn", "scenario.n_steps=4", "scenario.settle_s=0.3")
+    assert turn["fell"] is False
+    assert 0.1 < turn["heading_change_rad"] < 0.3  # 4 x 0.05 rad planned
+    side = trial(tmp_path / "side", "walk_lateral", "model=lipm", "scenario.n_steps=4",
+                 "scenario.settle_s=0.3")
+    assert side["fell"] is False
+    assert side["distance_walked_m"] > 0.06  # 4 x 0.03 m planned
+
+
+def test_log_has_control_robot_zmp_models_and_events(tmp_path):
+    m = trial(tmp_path, "walk_forward", "scenario.n_steps=1", "scenario.settle_s=0.2",
+              record=True)
+    for key in ("distance_walked_m", "mean_speed_mps", "heading_change_rad",
+                "estimate_rms_error_m", "zmp_prediction_rms_error_m", "realtime_factor",
+                "zmp_model_rms_error_three_mass_m", "zmp_model_rms_error_lipm_m"):
+        assert np.isfinite(m[key]), key
+    assert m["zmp_prediction_rms_error_m"] > 0
+    with open(tmp_path / "trial" / "log.mcap", "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        summary = reader.get_summary()
+        topics = {c.topic: summary.statistics.channel_message_counts[i]
+                  for i, c in summary.channels.items()}
+        attachments = {a.name for a in reader.iter_attachments()}
+    n_cycles = round(m["simulated_s"] / 0.02)
+    assert topics["/control"] == topics["/robot"] == n_cycles
+    assert topics["/robot/zmp_models"] == n_cycles - 2
+    assert topics["/events"] >= 5  # phases and the end of the trial
+    assert {"trial.json", "model.xml"} <= attachments
+
+
+def test_ground_truth_state_is_a_flag_and_walks_too(tmp_path):
+    m = trial(tmp_path, "walk_in_place", "plant.ground_truth_state=true", "scenario.n_steps=3",
+              "scenario.settle_s=0.2")
+    assert m["fell"] is False
+
+
+def test_a_push_at_the_waist_is_survived(tmp_path):
+    m = trial(tmp_path, "walk_in_place", "scenario.n_steps=6",
+              'scenario.push={start_s = 2.0, duration_s = 0.1, force_n = 40.0, '
+              'direction = "y", recovery_s = 1.5}')
+    assert m["fell"] is False
+    assert m["simulated_s"] == pytest.approx(3.6)

@@ -1,0 +1,143 @@
+"""The humanoid command strategy and the IK behind it, without a simulator."""
+
+import numpy as np
+import pytest
+
+from walking.framework import CycleSolution, FrameworkSettings, WalkingFramework
+from walking.humanoid.command import FootHeadings, PoseTargets, WaistFeetCommand
+from walking.humanoid.geometry import BodyGeometry, MassMap
+from walking.humanoid.ik import joint_targets, roll_pitch
+from walking.models import LipmModel, ThreeMassModel
+from walking.planning.footsteps import Footstep, Side, plan_footsteps_from_commands
+from walking.planning.gait import FootGeometry, GaitPlan
+from walking.sim.coman.constants import FEET, LEG_SLICES
+from walking.sim.coman.figures import rot_x, rot_y, rot_z
+from walking.sim.coman.kinematics import leg_fk, leg_geometry
+from walking.sim.coman.model import stand_joint_angles
+from walking.state_machine import PhaseTimings, WalkState
+
+DT = 0.02
+GEOMETRY = BodyGeometry(
+    sole_offsets=np.array([[0.03, 0.0], [0.03, 0.0]]), ankle_height=0.09, waist_height=0.48,
+    hips=np.array([leg_geometry(s).hip for s in FEET]),
+    leg_com_offsets=np.array([[0.0345, 0.001], [0.0345, -0.001]]),
+    torso_com_offset=np.array([0.009, 0.0]), leg_masses=np.array([6.42, 6.42]),
+    torso_mass=18.62)
+MODEL = ThreeMassModel(6.42, 18.62, 6.42, 0.276, 0.670, 0.276)
+
+
+def turning_plan(turn: float = 0.1) -> GaitPlan:
+    left = Footstep(0.03, 0.0726, 0.0, Side.LEFT)
+    right = Footstep(0.03, -0.0726, 0.0, Side.RIGHT)
+    steps = plan_footsteps_from_commands(left, right, np.array([[0.05, 0.0, turn]] * 3),
+                                         0.0726)
+    return GaitPlan(steps, PhaseTimings(0.4, 0.24, 0.16), FootGeometry(0.2, 0.1, 0.9, 0.04),
+                    0.509, t_start=0.2)
+
+
+def test_foot_headings_hold_the_stance_and_turn_the_swing_foot():
+    plan = turning_plan()
+    headings = FootHeadings(plan)
+    single = next(p for p in plan.phases if p.state is WalkState.SINGLE_SUPPORT)
+    moving = 0 if single.other.side is Side.LEFT else 1
+    times = single.t_start + np.array([0.0, 0.5, 1.0]) * single.duration
+    yaws = headings(times)
+    np.testing.assert_allclose(yaws[:, 1 - moving], single.stance.yaw)
+    np.testing.assert_allclose(yaws[[0, 2], moving], [single.other.yaw, single.landing.yaw],
+                               atol=1e-12)
+    assert yaws[1, moving] == pytest.approx(0.5 * (single.other.yaw + single.landing.yaw))
+    assert headings(np.array([plan.end_time + 1.0]))[0] == pytest.approx(
+        [plan.footsteps[-2].yaw, plan.footsteps[-1].yaw][::1 if plan.footsteps[-2].side
+                                                          is Side.LEFT else -1])
+
+
+def _cycle(time, estimate, jerk, plan, model=MODEL):
+    horizon = plan.sample(time + DT * np.arange(1, 81))
+    first = np.zeros((2, model.input_dim))
+    first[:, model.torso_index] = jerk
+    return CycleSolution(time, 0, estimate, first, [], horizon)
+
+
+def test_waist_follows_the_cubic_of_the_jerk_and_stays_continuous():
+    plan = turning_plan()
+    command = WaistFeetCommand(MODEL, plan, MassMap.three_mass(GEOMETRY), DT, substeps=4)
+    x = np.zeros((2, 9))
+    x[:, 3:6] = [[0.01, 0.1, 0.5], [0.0, -0.05, 0.2]]
+    targets, jerks = command.command(_cycle(0.0, x, np.array([3.0, -1.0]), plan))
+    tau = DT * np.arange(1, 5) / 4
+    expected_x = 0.01 + 0.1 * tau + 0.5 * tau**2 / 2 + 3.0 * tau**3 / 6 - 0.009
+    np.testing.assert_allclose(targets.waist[:, 0], expected_x, atol=1e-12)
+    np.testing.assert_allclose(targets.waist[:, 2], 0.48)
+    np.testing.assert_allclose(jerks[:, 1], [3.0, -1.0])
+    # The next period starts where this one ended, whatever the estimate says now.
+    x[:, 3] += 0.05
+    later, _ = command.command(_cycle(DT, x, np.zeros(2), plan))
+    step = (later.waist[0, 0] - targets.waist[-1, 0])
+    assert abs(step) < 0.1 * DT  # a velocity-sized step, not the 5 cm jump
+    np.testing.assert_allclose(targets.ankles[:, 0], [[0.0, 0.0726, 0.09]] * 4, atol=1e-12)
+
+
+def test_leg_references_are_the_legs_coms_of_the_planned_pose():
+    plan = turning_plan(0.0)
+    command = WaistFeetCommand(MODEL, plan, MassMap.three_mass(GEOMETRY), DT)
+    sample = plan.sample(np.array([0.0]))
+    legs = command.leg_references(sample)[0]
+    waist = sample.hip[0] + MassMap.three_mass(GEOMETRY).hip_shift
+    expected_left = 0.5 * (np.array([0.0, 0.0726]) + waist + [0.0, 0.0726]) + [0.0345, 0.001]
+    np.testing.assert_allclose(legs[0], expected_left, atol=1e-12)
+
+
+def test_support_loads_follow_the_zmp_reference():
+    soles = np.array([[[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]]] * 2)
+    targets = PoseTargets(np.zeros(2), np.zeros((2, 3)), np.zeros(2), np.zeros((2, 2, 3)),
+                          np.zeros((2, 2)), soles, np.array([[0.0, 0.05], [0.01, -0.1]]),
+                          np.array([False, True]), np.array([0, 1]))
+    share, cops = targets.support_loads(0)
+    np.testing.assert_allclose(share, [0.75, 0.25])
+    np.testing.assert_allclose(cops, soles[0])
+    share, cops = targets.support_loads(1)
+    np.testing.assert_allclose(share, [0.0, 1.0])
+    np.testing.assert_allclose(cops[1], [0.01, -0.1, 0.0])
+
+
+def test_ik_of_the_standing_targets_is_the_standing_pose():
+    stand = stand_joint_angles()
+    targets = PoseTargets(np.zeros(1), np.array([[0.0, 0.0, 0.48]]), np.zeros(1),
+                          np.array([[[0.0, 0.0726, 0.09], [0.0, -0.0726, 0.09]]]),
+                          np.zeros((1, 2)), np.zeros((1, 2, 3)), np.zeros((1, 2)),
+                          np.array([False]), np.array([0]))
+    q, exact = joint_targets(targets, stand)
+    assert exact
+    np.testing.assert_allclose(q[0], stand, atol=1e-12)
+    tilted, exact = joint_targets(targets, stand, (0.05, -0.03))
+    assert exact
+    R_w = rot_y(-0.03) @ rot_x(0.05)  # the waist tilted, the feet where they were, flat
+    for i, side in enumerate(FEET):
+        ankle, R_foot = leg_fk(side, tilted[0, LEG_SLICES[side]])
+        np.testing.assert_allclose(targets.waist[0] + R_w @ ankle, targets.ankles[0, i],
+                                   atol=1e-12)
+        np.testing.assert_allclose(R_w @ R_foot, np.eye(3), atol=1e-12)
+
+
+def test_roll_pitch_of_a_tilted_frame():
+    roll, pitch = roll_pitch(rot_z(1.0) @ rot_y(-0.1) @ rot_x(0.2))
+    assert roll == pytest.approx(0.2)
+    assert pitch == pytest.approx(-0.1)
+
+
+@pytest.mark.parametrize("model", [MODEL, LipmModel(31.46, 0.509)])
+def test_the_framework_drives_the_humanoid_strategy(model):
+    plan = turning_plan()
+    mass_map = MassMap.three_mass(GEOMETRY) if model.leg_indices else MassMap.lipm(GEOMETRY)
+    command = WaistFeetCommand(model, plan, mass_map, DT)
+    measured = np.array([[0.0345, 0.009, 0.0345, 0.03], [0.0736, 0.0, -0.0736, 0.0]])
+    fw = WalkingFramework(model, plan, FrameworkSettings(), command=command,
+                          initial_measurement=measured)
+    targets, tel = fw.step(0.0, measured)
+    assert isinstance(targets, PoseTargets) and targets.waist.shape == (5, 3)
+    expected = measured[:, [0, 1, 2]].T if model.leg_indices else measured[:, [1]].T
+    np.testing.assert_allclose(tel.estimated_masses, expected, atol=1e-3)
+    # The waist starts where the measurement puts it (the model's torso minus its
+    # offset from the waist: the LIPM's COM is the waist itself).
+    waist = measured[:, 1] - mass_map.torso_offset
+    np.testing.assert_allclose(targets.waist[0, :2], waist, atol=1e-3)

@@ -1,0 +1,171 @@
+"""The humanoid's command strategy: the model's solution becomes waist and feet targets.
+
+Each control period the MPC applies one jerk to the model's torso mass (the LIPM:
+its COM). The waist target follows that mass's motion over the period, the cubic
+of the applied jerk from the estimated position, velocity and acceleration, sampled
+at ``substeps`` instants, minus the model's torso offset (:class:`MassMap`). The
+target is **continuous**: each period adds the mass's displacement to where the
+previous period's target ended, instead of restarting from the estimate (whose
+correction by the measurements would otherwise make the target jump, and feed
+back every gap between commanded and measured motion).
+
+The feet follow the plan: its footsteps are sole centres, so each ankle target is
+the planned sole minus the sole offset turned by the foot's heading, which goes
+from lift-off to landing heading along the same smoothstep as the horizontal swing.
+The waist heads along the mean of the feet, at the walking height, upright.
+
+Everything is in the plan frame; the IK needs only the feet relative to the waist.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from walking.humanoid.geometry import MassMap, mean_yaw, rotate, wrap
+from walking.models.linear_model import LinearModel
+from walking.planning.gait import GaitPlan, GaitSample, side_index
+from walking.state_machine import WalkState
+
+
+def _smoothstep(s: np.ndarray) -> np.ndarray:
+    return s * s * (3.0 - 2.0 * s)
+
+
+class FootHeadings:
+    """Heading of each foot along a gait plan (the plan itself samples positions)."""
+
+    def __init__(self, plan: GaitPlan):
+        self._phases = plan.phases
+        self._starts = np.array([p.t_start for p in plan.phases])
+
+    def __call__(self, times: np.ndarray) -> np.ndarray:
+        """Foot yaws (N, 2) [rad] at the times (N,) [s]."""
+        times = np.asarray(times, dtype=float)
+        out = np.zeros((times.size, 2))
+        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
+        for k in np.unique(index):
+            phase, sel = self._phases[k], index == k
+            stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
+            out[sel, stance] = phase.stance.yaw
+            if phase.state is WalkState.SINGLE_SUPPORT:
+                lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
+                turn = float(wrap(phase.landing.yaw - phase.other.yaw))
+                out[sel, moving] = phase.other.yaw + _smoothstep(lam) * turn
+            else:
+                out[sel, moving] = phase.other.yaw
+        return out
+
+
+@dataclass(frozen=True)
+class PoseTargets:
+    """Waist and feet targets at the instants of one control period (plan frame).
+
+    Attributes:
+        times: When each target applies (the end of its substep), (k,) [s].
+        waist: Waist origin, (k, 3) [m].
+        waist_yaw: Waist heading, (k,) [rad].
+        ankles: Ankle centres (left, right), (k, 2, 3) [m].
+        foot_yaws: Foot headings, (k, 2) [rad].
+        soles: Planned sole centres (left, right), (k, 2, 3) [m].
+        zmp: The plan's ZMP reference, (k, 2) [m].
+        single_support: Whether one foot alone supports, (k,).
+        stance: Support foot (0 left, 1 right), (k,).
+    """
+
+    times: np.ndarray
+    waist: np.ndarray
+    waist_yaw: np.ndarray
+    ankles: np.ndarray
+    foot_yaws: np.ndarray
+    soles: np.ndarray
+    zmp: np.ndarray
+    single_support: np.ndarray
+    stance: np.ndarray
+
+    def support_loads(self, j: int) -> tuple[np.ndarray, np.ndarray]:
+        """How the plan shares the weight between the feet at instant ``j``.
+
+        Returns:
+            Each foot's share of the weight (2,) and its centre of pressure (2, 3)
+            [m]: in single support the stance foot takes it all at the ZMP
+            reference; otherwise the ZMP reference, projected on the segment
+            between the sole centres, splits it, each foot pressing at its centre.
+        """
+        soles = self.soles[j].copy()
+        soles[:, 2] = 0.0
+        share = np.zeros(2)
+        if self.single_support[j]:
+            share[self.stance[j]] = 1.0
+            soles[self.stance[j], :2] = self.zmp[j]
+            return share, soles
+        d = soles[1, :2] - soles[0, :2]
+        lam = float(np.clip((self.zmp[j] - soles[0, :2]) @ d / max(d @ d, 1e-12), 0.0, 1.0))
+        share[:] = 1.0 - lam, lam
+        return share, soles
+
+
+class WaistFeetCommand:
+    """Command strategy of the humanoid backend (see the module docstring)."""
+
+    def __init__(self, model: LinearModel, plan: GaitPlan, mass_map: MassMap, dt: float,
+                 substeps: int = 5):
+        """
+        Args:
+            model: The controller's model (its torso mass becomes the waist).
+            plan: The gait plan (sole centres).
+            mass_map: Where the model's masses are on the robot.
+            dt: Control period [s].
+            substeps: Targets per control period (the IK rate is substeps / dt).
+        """
+        self.model, self.plan, self.map = model, plan, mass_map
+        self.headings = FootHeadings(plan)
+        self._tau = dt * np.arange(1, substeps + 1) / substeps
+        self._torso: np.ndarray | None = None
+
+    def leg_references(self, sample: GaitSample) -> np.ndarray:
+        """The legs' COMs where the plan's feet and hip put them, (N, 2, 2) [m].
+
+        The waist is taken at the plan's hip shifted by the map's static-balance
+        shift; each leg's mass is the midpoint of its ankle and its own hip joint
+        centre plus the leg-COM offset, turned by the foot's heading.
+        """
+        yaws = self.headings(sample.times)
+        waist_yaw = mean_yaw(yaws)
+        waist = sample.hip + rotate(waist_yaw, self.map.hip_shift)
+        hips = self.map.hip_centres(waist, waist_yaw)
+        ankles = self.map.geometry.ankles_of_soles(sample.feet, yaws)
+        return self.map.leg_masses(ankles, hips, yaws)
+
+    def command(self, cycle) -> tuple[PoseTargets, np.ndarray]:
+        """Waist and feet targets over the period, and the model's jerks (2, 3)."""
+        ti = self.model.torso_index
+        state = cycle.estimate[:, 3 * ti:3 * ti + 3]  # (plane, [p, v, a])
+        jerk = cycle.first_input[:, ti]
+        if self._torso is None:  # the first period starts from the estimate
+            self._torso = state[:, 0].copy()
+        tau = self._tau[:, None]
+        torso = self._torso + (state[:, 1] * tau + state[:, 2] * tau**2 / 2
+                               + jerk * tau**3 / 6)  # (k, 2)
+        self._torso = torso[-1].copy()
+        times = cycle.time + self._tau
+        sample = self.plan.sample(times)
+        feet = sample.feet
+        yaws = self.headings(times)
+        waist_yaw = mean_yaw(yaws)
+        g = self.map.geometry
+        waist = np.column_stack([torso - rotate(waist_yaw, self.map.torso_offset),
+                                 np.full(times.size, g.waist_height)])
+        targets = PoseTargets(times, waist, waist_yaw, g.ankles_of_soles(feet, yaws), yaws,
+                              feet, sample.zmp, sample.state == WalkState.SINGLE_SUPPORT,
+                              sample.stance_side)
+        return targets, self._mass_jerks(cycle)
+
+    def _mass_jerks(self, cycle) -> np.ndarray:
+        """The model's jerks as (left, torso, right); zero for masses it lacks."""
+        jerks = np.zeros((2, 3))
+        jerks[:, 1] = cycle.first_input[:, self.model.torso_index]
+        if self.model.leg_indices is not None:
+            stance, swing = self.model.leg_indices
+            left, right = (stance, swing) if cycle.stance == 0 else (swing, stance)
+            jerks[:, 0], jerks[:, 2] = cycle.first_input[:, left], cycle.first_input[:, right]
+        return jerks
