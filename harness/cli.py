@@ -104,7 +104,7 @@ def baseline(
         directories = run_suite(suite, runs, jobs, progress=lambda t: typer.echo(t, err=True))
     except ConfigError as error:
         _fail(str(error))
-    for path in write_baseline(directories, out, " ".join(sys.argv)):
+    for path in write_baseline(directories, out, " ".join(["tmh", *sys.argv[1:]])):
         typer.echo(str(path))
 
 
