@@ -167,3 +167,53 @@ def bench_recording(exp: Experiment, out: TextIO, repeats: int = 3) -> dict:
     out.write(f"trial {exp.name} ({exp.model}), median of {repeats}: recording off {off:.3f} s, "
               f"on {on:.3f} s; recording is {100 * share:.1f} % of the trial's wall time\n")
     return {"off_s": off, "on_s": on, "share": share}
+
+
+#: Where a humanoid cycle's time goes: (group, functions whose cumulative time counts
+#: for it). A group's share includes whatever its functions call; the groups barely
+#: overlap (estimation samples the plan only when no foot carries weight), and the
+#: rest is "other".
+HUMANOID_GROUPS = (
+    ("physics (mj_step)", ("ComanHumanoid.step_targets",)),
+    ("MPC (build + solve)", ("WalkingMpc.solve",)),
+    ("estimation", ("KalmanEstimator.predict", "KalmanEstimator.correct", "Sensing.measure")),
+    ("IK and joint targets", ("joint_targets", "StaticTorques.target_offsets")),
+    ("planner references", ("GaitPlan.sample",)),
+    ("recording", ("HumanoidLog.cycle", "HumanoidLog.event")),
+)
+
+
+def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
+    """Real-time factor of a humanoid trial (recording on) and where its time goes.
+
+    The factor comes from a plain run; the shares from a second run under cProfile
+    (which slows everything about alike), by cumulative time of the functions in
+    :data:`HUMANOID_GROUPS`.
+    """
+    import cProfile
+    import pstats
+    import tempfile
+    from pathlib import Path
+
+    from harness.trial import run_trial
+
+    if exp.plant.kind != "humanoid":
+        raise ValueError(f"{exp.name} does not run on the humanoid (plant.kind = 'humanoid')")
+    short = exp.model_copy(update={"scenario": exp.scenario.model_copy(
+        update={"n_steps": max(1, int(seconds / exp.gait.single_support_s / 1.5))})})
+    with tempfile.TemporaryDirectory() as tmp:
+        metrics = run_trial(short, Path(tmp) / "plain").metrics
+        profile = cProfile.Profile()
+        profile.runcall(run_trial, short, Path(tmp) / "profiled")
+    stats = pstats.Stats(profile).stats
+    total = max(v[3] for v in stats.values())
+    shares = {}
+    for group, names in HUMANOID_GROUPS:
+        shares[group] = sum(v[3] for (_, _, func), v in stats.items()
+                            if any(func == n.split(".")[-1] for n in names)) / total
+    shares["other (framework, Python glue)"] = 1.0 - sum(shares.values())
+    out.write(f"{exp.name} ({exp.model}), {metrics['duration_s']:.1f} s simulated: "
+              f"real-time factor {metrics['realtime_factor']:.1f}x with recording on\n")
+    for group, share in shares.items():
+        out.write(f"  {group:<32} {100 * share:5.1f} %\n")
+    return {"realtime_factor": metrics["realtime_factor"], "shares": shares}

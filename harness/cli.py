@@ -162,23 +162,29 @@ def schema() -> None:
 
 @app.command()
 def bench(
-    what: Annotated[str, typer.Argument(help="What to measure: mpc or recording.")] = "mpc",
+    what: Annotated[str, typer.Argument(
+        help="mpc (QP cost per cycle), recording (its share of a trial) or humanoid "
+             "(real-time factor and where the time goes).")] = "mpc",
     experiment: Annotated[Path, typer.Option(help="Walk to replay.")] = Path("experiments/tracking.toml"),
     solvers: Annotated[list[str], typer.Option("--solver", help="Solvers (default: all).")] = [],  # noqa: B006
 ) -> None:
-    """Measure the MPC per cycle (mpc) or the share of recording in a trial (recording)."""
-    from harness.bench import bench_mpc, bench_recording
+    """Benchmarks; they print ratios and per-cycle costs (tests never assert timings)."""
+    from harness.bench import bench_humanoid, bench_mpc, bench_recording
 
-    if what not in ("mpc", "recording"):
-        _fail(f"unknown benchmark {what!r}; available: mpc, recording")
+    if what not in ("mpc", "recording", "humanoid"):
+        _fail(f"unknown benchmark {what!r}; available: mpc, recording, humanoid")
+    if what == "humanoid" and experiment == Path("experiments/tracking.toml"):
+        experiment = Path("experiments/walk_forward.toml")
     try:
         exp, _ = load_experiment(experiment)
     except ConfigError as error:
         _fail(str(error))
     if what == "mpc":
         bench_mpc(exp, solvers or None, out=sys.stdout)
-    else:
+    elif what == "recording":
         bench_recording(exp, out=sys.stdout)
+    else:
+        bench_humanoid(exp, out=sys.stdout)
 
 
 def _register_humanoid_commands() -> None:
