@@ -1,6 +1,7 @@
 """The ``tmh`` command line: a thin Typer layer over the harness functions."""
 
 import json
+import shutil
 import signal
 import sys
 from contextlib import contextmanager
@@ -47,6 +48,8 @@ def run(
     executor: Annotated[str, typer.Option(help="local (process pool) or dask.")] = "local",
     address: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
     force: Annotated[bool, typer.Option(help="Re-run trials the store has finished.")] = False,
+    video: Annotated[Path | None, typer.Option(
+        help="Also render the first trial (humanoid) offscreen to this MP4.")] = None,
 ) -> None:
     """Run experiments; the last lines printed are their run directories, one per file."""
     from harness.runner import run_experiment
@@ -59,6 +62,8 @@ def run(
             loaded.append((path, *load_experiment(path, set_)))
         except ConfigError as error:
             _fail(str(error))
+    if video is not None:
+        _render_first_trial(loaded[0][1], loaded[0][2], video, out)
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     directories = []
     try:
@@ -76,6 +81,25 @@ def run(
         typer.echo(json.dumps({k: v for k, v in metrics.items() if k != "results"}, indent=2))
     for directory in directories:
         typer.echo(str(directory))
+
+
+def _render_first_trial(exp: Experiment, data: dict, video: Path, out: Path) -> None:
+    """``tmh run --video``: the experiment's first trial, run and filmed offscreen."""
+    import os
+
+    from harness.config import trial_data
+
+    if exp.plant.kind != "humanoid":
+        _fail(f"--video films the humanoid; {exp.name} runs on the model plant")
+    os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is first imported
+    from harness.humanoid_cli import render_video
+
+    trial = Experiment.model_validate(trial_data(data, (exp.compare or [exp.model])[0], {}))
+    directory = out / "_videos" / f"{exp.name}-{trial.model}-{video.stem}"
+    if directory.exists():
+        shutil.rmtree(directory)
+    render_video(trial, video, directory)
+    typer.echo(f"wrote {video}", err=True)
 
 
 @app.command()

@@ -25,6 +25,8 @@ from typing import Annotated
 
 import typer
 
+from harness.config import Experiment
+
 #: Offscreen GL backends tried in turn when ``MUJOCO_GL`` is unset.
 GL_BACKENDS = ("egl", "osmesa")
 #: Image size of ``tmh robot --png`` [pixels].
@@ -157,3 +159,47 @@ def view(experiment: Annotated[Path, typer.Argument(help="Experiment TOML (human
                 handle["viewer"].close()
     typer.echo(json.dumps({k: result.metrics[k] for k in
                            ("fell", "fall_reason", "duration_s", "distance_walked_m")}))
+
+
+VIDEO_SIZE = (480, 640)  # (height, width) [px]
+
+
+def render_video(trial: Experiment, out: Path, directory: Path, fps: int = 25) -> Path:
+    """Run one humanoid trial into ``directory`` and render it to an MP4 at ``fps``.
+
+    Frames come from the tracking camera every ``1 / fps`` s of simulated time,
+    offscreen (``MUJOCO_GL``, EGL by default); the encoder is imageio-ffmpeg
+    (``pip install -e ".[video]"``).
+    """
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        _fail('--video needs the video extra: pip install -e ".[video]"')
+    import mujoco
+
+    from harness.humanoid_trial import run_humanoid_trial
+
+    every = max(1, round(1.0 / (fps * trial.controller.control_dt_s)))
+    renderer: list = []
+    frame_rate = 1.0 / (every * trial.controller.control_dt_s)
+    writer = imageio_ffmpeg.write_frames(str(out), VIDEO_SIZE[::-1], fps=frame_rate,
+                                         quality=7, macro_block_size=16)
+    writer.send(None)  # start the encoder
+    count = [0]
+
+    def frame(robot) -> bool:
+        if count[0] % every == 0:
+            if not renderer:
+                renderer.append(mujoco.Renderer(robot.model, *VIDEO_SIZE))
+            renderer[0].update_scene(robot.data, camera="track")
+            writer.send(renderer[0].render().tobytes())
+        count[0] += 1
+        return True
+
+    try:
+        run_humanoid_trial(trial, directory, on_cycle=frame)
+    finally:
+        writer.close()
+        if renderer:
+            renderer[0].close()
+    return out
