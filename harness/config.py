@@ -166,6 +166,51 @@ class PushConfig(Strict):
     recovery_s: PositiveFloat | None = 3.0  # the trial ends this long after the push
 
 
+class PushRampConfig(Strict):
+    """The paper's push-recovery ramp (Sect. 7.2.3): pushes of growing force at the hip.
+
+    Pushes of ``duration_s`` start at ``start_s`` and every ``period_s`` after it;
+    the first has ``first_n``, each next one ``coarse_step_n`` more while the last
+    was below ``switch_n``, then ``fine_step_n`` more, up to ``max_n`` (paper: 80 N,
+    +20 N every 8 s below 120 N, then +10 N, 100 ms each, until the robot falls).
+    """
+
+    start_s: PositiveFloat
+    period_s: PositiveFloat = 8.0
+    duration_s: PositiveFloat = 0.1
+    first_n: PositiveFloat = 80.0
+    coarse_step_n: PositiveFloat = 20.0
+    switch_n: PositiveFloat = 120.0
+    fine_step_n: PositiveFloat = 10.0
+    max_n: PositiveFloat = 400.0  # the last push has at most this force
+    direction: Literal["x", "y", "-x", "-y"] = "x"
+
+    @model_validator(mode="after")
+    def _check(self) -> "PushRampConfig":
+        if self.switch_n < self.first_n:
+            raise ValueError(f"switch_n ({self.switch_n}) must not be below first_n "
+                             f"({self.first_n})")
+        if self.max_n < self.first_n:
+            raise ValueError(f"max_n ({self.max_n}) must not be below first_n "
+                             f"({self.first_n})")
+        if self.duration_s >= self.period_s:
+            raise ValueError(f"duration_s ({self.duration_s}) must be shorter than "
+                             f"period_s ({self.period_s})")
+        return self
+
+    def forces(self) -> list[float]:
+        """The pushes' forces [N] in order (first_n, ..., at most max_n)."""
+        forces, force = [], self.first_n
+        while force <= self.max_n + 1e-9:
+            forces.append(round(force, 9))
+            force += self.coarse_step_n if force < self.switch_n - 1e-9 else self.fine_step_n
+        return forces
+
+    def start_times(self) -> list[float]:
+        """Each push's start time [s], in the order of :meth:`forces`."""
+        return [self.start_s + k * self.period_s for k in range(len(self.forces()))]
+
+
 class WalkScenario(Strict):
     """Walk straight ahead for ``n_steps`` steps and stand (Sect. 7.1.1-7.1.3).
 
@@ -183,6 +228,15 @@ class WalkScenario(Strict):
     push: PushConfig | None = None
     turn_rad_per_step: Annotated[float, Field(ge=-0.5, le=0.5, allow_inf_nan=False)] = 0.0
     lateral_m: Annotated[float, Field(ge=-0.1, le=0.1, allow_inf_nan=False)] = 0.0
+    # The push-recovery ramp (Sect. 7.2.3); walk in place with n_steps enough to last.
+    push_ramp: PushRampConfig | None = None
+
+    @model_validator(mode="after")
+    def _one_push_kind(self) -> "WalkScenario":
+        if self.push is not None and self.push_ramp is not None:
+            raise ValueError("push and push_ramp cannot both be set (a trial has one push "
+                             "or one ramp): remove scenario.push or scenario.push_ramp")
+        return self
 
 
 class Obstacle(Strict):

@@ -121,6 +121,7 @@ def scene_entity(
     spheres: Iterable[dict] = (),
     lines: Iterable[dict] = (),
     arrows: Iterable[dict] = (),
+    cylinders: Iterable[dict] = (),
     lifetime_s: float = 0.0,
     frame_locked: bool = False,
 ) -> dict:
@@ -139,7 +140,7 @@ def scene_entity(
         "arrows": list(arrows),
         "cubes": list(cubes),
         "spheres": list(spheres),
-        "cylinders": [],
+        "cylinders": list(cylinders),
         "lines": list(lines),
         "triangles": [],
         "texts": [],
@@ -147,9 +148,12 @@ def scene_entity(
     }
 
 
-def cube(position: Vector, size: Vector, color: Color, yaw: float = 0.0) -> dict:
-    """A ``foxglove.CubePrimitive``: centre, full extents, and yaw about z [rad]."""
-    rotation = (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+def cube(position: Vector, size: Vector, color: Color, yaw: float = 0.0,
+         rotation_xyzw: Vector | None = None) -> dict:
+    """A ``foxglove.CubePrimitive``: centre, full extents, and yaw about z [rad]
+    (or any orientation ``rotation_xyzw``, which then replaces the yaw)."""
+    rotation = (rotation_xyzw if rotation_xyzw is not None
+                else (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)))
     return {
         "pose": _pose(position, rotation),
         "size": _vector(size),
@@ -161,6 +165,20 @@ def sphere(position: Vector, diameter: float, color: Color) -> dict:
     """A ``foxglove.SpherePrimitive`` centred at ``position``."""
     d = float(diameter)
     return {"pose": _pose(position), "size": _vector((d, d, d)), "color": _color(color)}
+
+
+def cylinder(position: Vector, size: Vector, color: Color,
+             rotation_xyzw: Vector = (0.0, 0.0, 0.0, 1.0)) -> dict:
+    """A ``foxglove.CylinderPrimitive``: centre, bounding box ``size`` (diameters
+    along its x and y, length along its z: the flat faces are normal to z), and
+    orientation; straight (both scales 1)."""
+    return {
+        "pose": _pose(position, rotation_xyzw),
+        "size": _vector(size),
+        "bottom_scale": 1.0,
+        "top_scale": 1.0,
+        "color": _color(color),
+    }
 
 
 def _line(kind: int, points: Iterable[Vector], color: Color, thickness: float) -> dict:

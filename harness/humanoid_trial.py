@@ -23,11 +23,22 @@ The MCAP log (``log.mcap``) holds:
 - ``/robot/zmp_models`` every cycle (one cycle late, for the central difference):
   the ZMP each model (three-mass eq. (4) on the true leg and torso COMs, LIPM on
   the true COM) gives for the true motion, beside the ankle sensors' ZMP;
-- ``/events``: phase changes, pushes, IK clipping, the fall;
+- ``/events``: phase changes, each push's start and end (as the simulation passes
+  them), IK clipping, the fall;
+- ``/tf`` (``foxglove.FrameTransforms``): ``world`` to every MuJoCo body, from
+  ``data.xpos`` / ``data.xquat``, each control cycle but at most 50 Hz;
+- ``/scene`` (``foxglove.SceneUpdate``): at t = 0 one entity per body (``frame_id``
+  the body's name, frame-locked) holding its geoms (box -> cube, sphere -> sphere,
+  capsule -> cylinder and two end spheres), the floor and the plan's footsteps;
+  then, with ``/tf``, a ``live`` entity in ``world``: the plan's feet of the
+  current phase (stance, other and landing foot), the support polygon, the ZMP the
+  ankle sensors measure, the true COM and an arrow at the waist while a push acts;
 - attachments ``trial.json`` and ``model.xml`` (the compiled MJCF), provenance.
 
-``recording.plant_decimation`` and ``recording.visual`` do not apply here yet: the
-robot is logged once per control period and there is no Foxglove scene.
+``/tf`` and ``/scene`` are written only with ``recording.visual``; opening the log
+in Foxglove's 3D panel with ``world`` as display frame shows the robot.
+``recording.plant_decimation`` does not apply here: the robot is logged once per
+control period.
 """
 
 import dataclasses
@@ -41,14 +52,17 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from harness import foxglove as fg
 from harness.config import Experiment, PathScenario
 from harness.metrics import TrialTrace, trial_metrics
 from harness.provenance import provenance
 from harness.recording import McapRecorder
 from harness.trial import (
+    PushEvents,
     TrialResult,
     framework_settings,
     pushes,
+    ramp_metrics,
     trial_end,
 )
 from harness.trial import footsteps as path_footsteps
@@ -282,13 +296,89 @@ class ZmpComparison:
         return {"time": t1, "zmp_measured": z1, "zmp_three_mass": three, "zmp_lipm": lipm}
 
 
+#: Colours of the scene (the robot's geoms keep their own).
+FLOOR_COLOR = (0.35, 0.4, 0.45, 1.0)
+FOOT_COLOR = (0.2, 0.4, 0.9, 0.35)
+LIVE_FOOT_COLOR = (0.2, 0.4, 0.9, 0.7)
+POLYGON_COLOR = (0.1, 0.7, 0.2, 1.0)
+ZMP_COLOR = (0.9, 0.1, 0.1, 1.0)
+COM_COLOR = (0.1, 0.1, 0.9, 1.0)
+PUSH_COLOR = (1.0, 0.5, 0.0, 1.0)
+#: The fastest rate of /tf and the live scene [Hz]: playback needs no more.
+VISUAL_RATE_HZ = 50.0
+#: Side of the square floor drawn around the origin [m] (MuJoCo's plane is infinite).
+FLOOR_SIZE_M = 20.0
+#: Arrow length per newton of push [m/N].
+ARROW_M_PER_N = 0.002
+
+
+def xyzw(quat_wxyz: np.ndarray) -> tuple[float, float, float, float]:
+    """A MuJoCo quaternion (w, x, y, z) in Foxglove's order (x, y, z, w)."""
+    w, x, y, z = (float(c) for c in quat_wxyz)
+    return (x, y, z, w)
+
+
+def geom_primitives(model: mujoco.MjModel, geom: int) -> dict[str, list[dict]]:
+    """One geom as Foxglove primitives in its body's frame.
+
+    Box -> cube of full extents; sphere -> sphere of its diameter; capsule ->
+    cylinder of its length plus a sphere at each end; cylinder -> cylinder. Other
+    types (planes, meshes, ellipsoids) give nothing.
+    """
+    G = mujoco.mjtGeom
+    kind, size = int(model.geom_type[geom]), model.geom_size[geom]
+    pos, quat = model.geom_pos[geom], model.geom_quat[geom]
+    color = tuple(float(c) for c in model.geom_rgba[geom])
+    out: dict[str, list[dict]] = {"cubes": [], "spheres": [], "cylinders": []}
+    if kind == G.mjGEOM_BOX:
+        out["cubes"].append(fg.cube(pos, 2 * size, color, rotation_xyzw=xyzw(quat)))
+    elif kind == G.mjGEOM_SPHERE:
+        out["spheres"].append(fg.sphere(pos, 2 * size[0], color))
+    elif kind in (G.mjGEOM_CAPSULE, G.mjGEOM_CYLINDER):
+        radius, half = float(size[0]), float(size[1])
+        out["cylinders"].append(fg.cylinder(pos, (2 * radius, 2 * radius, 2 * half), color,
+                                            xyzw(quat)))
+        if kind == G.mjGEOM_CAPSULE:
+            axis = quat_to_matrix(quat)[:, 2] * half
+            out["spheres"] += [fg.sphere(pos + sign * axis, 2 * radius, color)
+                               for sign in (1.0, -1.0)]
+    return out
+
+
+def body_entities(model: mujoco.MjModel) -> list[dict]:
+    """The robot at t = 0: an entity per body (not the world) in the body's frame,
+    frame-locked, with its geoms; and the floor in ``world``."""
+    entities = []
+    for body in range(1, model.nbody):
+        name = model.body(body).name
+        parts: dict[str, list[dict]] = {"cubes": [], "spheres": [], "cylinders": []}
+        for geom in np.flatnonzero(model.geom_bodyid == body):
+            for key, items in geom_primitives(model, int(geom)).items():
+                parts[key] += items
+        entities.append(fg.scene_entity(0.0, name, f"body/{name}", frame_locked=True,
+                                        **parts))
+    floor = fg.cube((0.0, 0.0, -0.001), (FLOOR_SIZE_M, FLOOR_SIZE_M, 0.002), FLOOR_COLOR)
+    entities.append(fg.scene_entity(0.0, "world", "floor", cubes=[floor]))
+    return entities
+
+
+def _foot_cube(foot: Footstep, geometry: FootGeometry, color: tuple) -> dict:
+    return fg.cube((foot.x, foot.y, 0.003), (geometry.length, geometry.width, 0.006), color,
+                   foot.yaw)
+
+
 class HumanoidLog:
     """The trial's MCAP log (see the module docstring), or nothing when disabled."""
 
     def __init__(self, exp: Experiment, path: Path):
         self._rec = (McapRecorder(path, exp.recording.flush_every_s)
                      if exp.recording.enabled else None)
+        self._visual = self._rec is not None and exp.recording.visual
         self._last_state = None
+        self._next_visual = 0.0
+        self._plan: GaitPlan | None = None
+        self._bodies: list[str] = []
+        self._waist = 0
 
     def __enter__(self) -> "HumanoidLog":
         return self
@@ -298,7 +388,7 @@ class HumanoidLog:
             self._rec.finish()
 
     def start(self, exp: Experiment, setup: HumanoidSetup) -> None:
-        """Config, model, provenance, the derived parameters and the pushes."""
+        """Config, model, provenance, the derived parameters and the static scene."""
         rec = self._rec
         if rec is None:
             return
@@ -312,9 +402,15 @@ class HumanoidLog:
             "hip_shift": setup.mass_map.hip_shift,
             "footsteps": [[f.x, f.y, f.yaw, f.side.value] for f in setup.plan.footsteps],
             "ground_truth_state": exp.plant.ground_truth_state})
-        for push in pushes(exp):
-            rec.event(push.start_s, f"push start: {push.force_n} N for {push.duration_s} s")
-            rec.event(push.start_s + push.duration_s, "push end")
+        if self._visual:
+            model, plan = setup.model, setup.plan
+            self._plan = plan
+            self._bodies = [model.body(b).name for b in range(1, model.nbody)]
+            self._waist = model.body(C.ROOT_BODY).id
+            feet = [_foot_cube(f, plan.foot, FOOT_COLOR) for f in plan.footsteps]
+            rec.log("/scene", 0.0, fg.scene_update(
+                [*body_entities(model), fg.scene_entity(0.0, "world", "plan", cubes=feet)]),
+                "foxglove.SceneUpdate")
 
     def event(self, time_s: float, text: str, level: str = "info") -> None:
         """An event on /events."""
@@ -333,6 +429,41 @@ class HumanoidLog:
         rec.log("/robot", tel.time, robot)
         if zmp_models is not None:
             rec.log("/robot/zmp_models", zmp_models["time"], zmp_models)
+
+    def visuals(self, t: float, data: mujoco.MjData, support: np.ndarray,
+                zmp_world: np.ndarray, push_force: np.ndarray) -> None:
+        """/tf and the live scene at ``t`` (at most ``VISUAL_RATE_HZ``).
+
+        Args:
+            t: Simulation time [s].
+            data: The robot's state at ``t`` (after ``mj_forward``).
+            support: The plan's support polygon (k, 2) [m].
+            zmp_world: The ZMP the ankle sensors measure, world frame (2,) [m].
+            push_force: The force on the waist (3,) [N] (zero without a push).
+        """
+        if not self._visual or t < self._next_visual - 1e-9:
+            return
+        self._next_visual = t + 1.0 / VISUAL_RATE_HZ
+        rec, plan = self._rec, self._plan
+        rec.log("/tf", t, fg.frame_transforms(t, [
+            ("world", name, data.xpos[b], xyzw(data.xquat[b]))
+            for b, name in enumerate(self._bodies, start=1)]), "foxglove.FrameTransforms")
+        phase = plan.phase_at(t)
+        feet = {(f.x, f.y, f.yaw): f for f in (phase.stance, phase.other, phase.landing)}
+        arrows = []
+        force = np.asarray(push_force, dtype=float)
+        if np.any(force):
+            arrows.append(fg.arrow(data.xpos[self._waist], force,
+                                   ARROW_M_PER_N * float(np.linalg.norm(force)), PUSH_COLOR))
+        spheres = [fg.sphere(data.subtree_com[self._waist], 0.04, COM_COLOR)]
+        if np.all(np.isfinite(zmp_world)):  # no ZMP before a foot is loaded
+            spheres.append(fg.sphere((*zmp_world, 0.0), 0.03, ZMP_COLOR))
+        entity = fg.scene_entity(
+            t, "world", "live",
+            cubes=[_foot_cube(f, plan.foot, LIVE_FOOT_COLOR) for f in feet.values()],
+            lines=[fg.line_loop([(*p, 0.008) for p in support], POLYGON_COLOR, 0.005)],
+            spheres=spheres, arrows=arrows)
+        rec.log("/scene", t, fg.scene_update([entity]), "foxglove.SceneUpdate")
 
 
 class PhasePolygons:
@@ -376,7 +507,8 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     plan, dt = setup.plan, exp.controller.control_dt_s
     robot = ComanHumanoid(setup.model)
     obs = robot.reset(WALK_KEYFRAME)
-    for push in pushes(exp):
+    trial_pushes = pushes(exp)
+    for push in trial_pushes:  # a single push, or every push of a ramp
         robot.set_push(push.start_s, push.duration_s, [*push.force_n, 0.0])
     sensing = Sensing(setup, exp.plant.ground_truth_state)
     command = WaistFeetCommand(setup.controller, plan, setup.mass_map, dt,
@@ -390,7 +522,8 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     physical = [1] if setup.controller.leg_indices is None else None
     end = trial_end(exp, plan)
     polygons = PhasePolygons(plan)
-    trace, reason = TrialTrace(), None
+    trace, reason, fell_at = TrialTrace(), None, None
+    push_events = PushEvents(trial_pushes)
     extra = {"predicted": [], "models": {"three_mass": [], "lipm": []}}
     start_com, start_yaw = obs.true_com[:2].copy(), yaw_of(quat_to_matrix(obs.true_waist_quat))
     yaw, last_yaw, ik_clipped, peak_torque = 0.0, start_yaw, 0, 0.0
@@ -405,7 +538,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                 try:
                     targets, tel = framework.step(t, m.measured)
                 except SolverError as error:  # the controller gave up: that is a fall
-                    reason = f"MPC failed: {error}"
+                    reason, fell_at = f"MPC failed: {error}", t
                     log.event(t, f"fall: {reason}", "error")
                     break
                 roll, pitch = roll_pitch(m.waist_rotation)
@@ -463,6 +596,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                     "support_slip": frame.target - frame.anchor,
                     "peak_torque_nm": float(np.abs(robot.data.actuator_force).max()),
                 }, models)
+                log.visuals(t, robot.data, support, world_zmp, obs.push_force)
                 peak_torque = max(peak_torque, float(np.abs(robot.data.actuator_force).max()))
                 trace.time.append(t)
                 trace.true_zmp.append(m.zmp)
@@ -479,8 +613,11 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                 predicted = tel.predicted_outputs[:, 0, zmp_row].copy()
 
                 obs = robot.step_targets(q, dt)
+                for time_s, text in push_events.due(obs.time):
+                    log.event(time_s, text)
                 reason = robot.fallen()
                 if reason:
+                    fell_at = obs.time
                     log.event(obs.time, f"fall: {reason}", "error")
                     break
                 if on_cycle is not None and not on_cycle(robot):
@@ -498,6 +635,8 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     metrics = trial_metrics(trace, fell=reason is not None, fall_reason=reason)
     metrics.update(_humanoid_metrics(exp, obs, start_com, yaw, wall, extra, ik_clipped,
                                      peak_torque))
+    metrics.update(ramp_metrics(exp, trial_pushes, obs.time, fell_at,
+                                float(setup.summary["total_mass"])))
     _write_json(directory / "metrics.json", metrics)
     _write_json(directory / "status.json", {"status": "done"})
     return TrialResult(directory, metrics)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.config import Experiment, PathScenario
-from harness.metrics import TrialTrace, trial_metrics
+from harness.metrics import TrialTrace, push_ramp_metrics, trial_metrics
 from harness.provenance import provenance
 from harness.trial_log import TrialLog
 from walking.control.estimator import EstimatorSettings
@@ -106,22 +106,92 @@ def _write_json(path: Path, data: dict) -> None:
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
+#: Unit vector of each push direction in the config.
+_DIRECTIONS = {"x": (1.0, 0.0), "y": (0.0, 1.0), "-x": (-1.0, 0.0), "-y": (0.0, -1.0)}
+
+
 def pushes(exp: Experiment) -> tuple[Push, ...]:
-    """The scenario's push on the torso, if any."""
-    push = getattr(exp.scenario, "push", None)
-    if push is None:
-        return ()
-    force = [0.0, 0.0]
-    force[{"x": 0, "y": 1}[push.direction]] = push.force_n
-    return (Push(push.start_s, push.duration_s, (force[0], force[1])),)
+    """The scenario's pushes on the torso (waist on the humanoid), in time order.
+
+    One for ``scenario.push``, the whole ramp for ``scenario.push_ramp`` (also the
+    pushes that come after the trial's end or a fall; the trial never reaches them),
+    none otherwise.
+    """
+    s = exp.scenario
+    push = getattr(s, "push", None)
+    if push is not None:
+        ux, uy = _DIRECTIONS[push.direction]
+        return (Push(push.start_s, push.duration_s, (ux * push.force_n, uy * push.force_n)),)
+    ramp = getattr(s, "push_ramp", None)
+    if ramp is not None:
+        ux, uy = _DIRECTIONS[ramp.direction]
+        return tuple(Push(start, ramp.duration_s, (ux * force, uy * force))
+                     for start, force in zip(ramp.start_times(), ramp.forces(), strict=True))
+    return ()
 
 
 def trial_end(exp: Experiment, plan: GaitPlan) -> float:
-    """When a trial stops [s]: ``recovery_s`` after a push, else the walk's end + settle."""
-    push = getattr(exp.scenario, "push", None)
+    """When a trial stops [s].
+
+    - ``scenario.push`` with ``recovery_s``: that long after the push ends;
+    - ``scenario.push_ramp``: ``period_s`` after the last push starts, or the walk's
+      end + settle if that is earlier, whichever comes first (the robot stops
+      walking at the plan's end, so a ramp experiment must set ``n_steps`` large
+      enough to outlast the pushes it means to apply; ``pushes_applied`` in the
+      metrics says how many it reached);
+    - otherwise the walk's end + settle.
+    """
+    s = exp.scenario
+    walk_end = plan.end_time + s.settle_s
+    push = getattr(s, "push", None)
     if push is not None and push.recovery_s is not None:
         return push.start_s + push.duration_s + push.recovery_s
-    return plan.end_time + exp.scenario.settle_s
+    ramp = getattr(s, "push_ramp", None)
+    if ramp is not None:
+        return min(ramp.start_times()[-1] + ramp.period_s, walk_end)
+    return walk_end
+
+
+def push_text(push: Push) -> str:
+    """The event text of a push's start."""
+    fx, fy = push.force_n
+    return (f"push start: {float(np.hypot(fx, fy)):g} N ({fx:g}, {fy:g}) "
+            f"for {push.duration_s:g} s")
+
+
+class PushEvents:
+    """Push start and end events, each once the simulation has passed it.
+
+    Pushes after a fall or the trial's end are never logged; a push the trial
+    stopped inside has its start only.
+    """
+
+    def __init__(self, trial_pushes: tuple[Push, ...]):
+        marks = [(p.start_s, True, push_text(p)) for p in trial_pushes]
+        marks += [(p.start_s + p.duration_s, False, "push end") for p in trial_pushes]
+        self._marks = sorted(marks, key=lambda m: (m[0], m[1]))
+        self._next = 0
+
+    def due(self, t: float) -> list[tuple[float, str]]:
+        """``(time, text)`` of the events passed by time ``t`` not returned before:
+        pushes that started before ``t`` (they have acted), ends at or before ``t``."""
+        out = []
+        while self._next < len(self._marks):
+            time_s, start, text = self._marks[self._next]
+            if not (time_s < t - 1e-9 if start else time_s <= t + 1e-9):
+                break
+            out.append((time_s, text))
+            self._next += 1
+        return out
+
+
+def ramp_metrics(exp: Experiment, trial_pushes: tuple[Push, ...], stopped_s: float,
+                 fell_at_s: float | None, total_mass_kg: float) -> dict:
+    """The push-ramp metrics (``harness.metrics.push_ramp_metrics``) of a ramp
+    trial on either backend; nothing for other trials."""
+    if getattr(exp.scenario, "push_ramp", None) is None:
+        return {}
+    return push_ramp_metrics(trial_pushes, stopped_s, fell_at_s, total_mass_kg)
 
 
 def run_trial(exp: Experiment, directory: Path) -> TrialResult:
@@ -153,21 +223,24 @@ def run_model_plant_trial(exp: Experiment, directory: Path) -> TrialResult:
     dt = exp.controller.control_dt_s
     end = trial_end(exp, plan)
     masses = plant.masses
-    trace, reason = TrialTrace(), None
+    trace, reason, fell_at = TrialTrace(), None, None
     decimation = exp.recording.plant_decimation
+    push_events = PushEvents(trial_pushes)
     with TrialLog(exp, directory / "log.mcap", plan, plant.model.heights) as log:
-        log.start(exp, provenance(exp.seed), trial_pushes)
+        log.start(exp, provenance(exp.seed))
         obs = plant.reset(framework.initial_plant_positions())
         try:
             while obs.time < end - 1e-9:
                 try:
                     jerks, tel = framework.step(obs.time, obs.measured)
                 except SolverError as error:  # the controller gave up: that is a fall
-                    reason = f"MPC failed: {error}"
+                    reason, fell_at = f"MPC failed: {error}", obs.time
                     log.event(obs.time, f"fall: {reason}", "error")
                     break
                 estimated_truth = obs.true_positions  # the state the estimate is of
                 obs = plant.step(jerks.T, dt, sample_every=decimation)
+                for time_s, text in push_events.due(obs.time):
+                    log.event(time_s, text)
                 now = plan.sample(np.array([obs.time]))
                 com = masses @ obs.true_positions / masses.sum()
                 outside = distance_outside(obs.true_zmp, plan.support_polygon(obs.time))
@@ -180,6 +253,7 @@ def run_model_plant_trial(exp: Experiment, directory: Path) -> TrialResult:
                 trace.capture_outside.append(beyond)
                 reason = fall.reason(outside, beyond, pushed)
                 if reason:
+                    fell_at = obs.time
                     log.event(obs.time, f"fall: {reason}", "error")
                     break
             if isinstance(exp.scenario, PathScenario) and reason is None:
@@ -192,6 +266,7 @@ def run_model_plant_trial(exp: Experiment, directory: Path) -> TrialResult:
             raise
     metrics = trial_metrics(trace, fell=reason is not None, fall_reason=reason)
     metrics.update(_scenario_metrics(exp, plan, trace, reason is not None))
+    metrics.update(ramp_metrics(exp, trial_pushes, obs.time, fell_at, float(masses.sum())))
     _write_json(directory / "metrics.json", metrics)
     _write_json(directory / "status.json", {"status": "done"})
     return TrialResult(directory, metrics)

@@ -19,7 +19,7 @@ from harness import foxglove as fg
 from harness.config import Experiment, PathScenario
 from harness.recording import McapRecorder
 from walking.planning.gait import GaitPlan
-from walking.sim.model_plant import PLANT_MASSES, PlantObservation, Push
+from walking.sim.model_plant import PLANT_MASSES, PlantObservation
 
 FOOT_COLOR = (0.2, 0.4, 0.9, 0.6)
 OBSTACLE_COLOR = (0.5, 0.5, 0.5, 0.8)
@@ -47,16 +47,14 @@ class TrialLog:
         if self._recorder is not None:
             self._recorder.finish()
 
-    def start(self, exp: Experiment, provenance: dict, pushes: tuple[Push, ...]) -> None:
-        """The trial config and provenance, the pushes, and the static scene."""
+    def start(self, exp: Experiment, provenance: dict) -> None:
+        """The trial config and provenance, and the static scene (the trial logs each
+        push's start and end as it passes them)."""
         rec = self._recorder
         if rec is None:
             return
         rec.attach("trial.json", "application/json", exp.model_dump_json(indent=2).encode())
         rec.metadata("provenance", provenance)
-        for push in pushes:
-            rec.event(push.start_s, f"push start: {push.force_n} N for {push.duration_s} s")
-            rec.event(push.start_s + push.duration_s, "push end")
         if self._visual:
             foot = self._plan.foot
             cubes = [fg.cube((f.x, f.y, 0.005), (foot.length, foot.width, 0.01), FOOT_COLOR, f.yaw)

@@ -1,11 +1,12 @@
 """COMAN in MuJoCo as a simulator backend: joint targets in, sensor readings out.
 
 The joint PD runs inside MuJoCo's position actuators at the physics rate, so a
-control period is one ``mj_step(m, d, nstep=k)`` call (split in at most three
-calls when a push starts or ends inside it); :meth:`ComanHumanoid.step_targets`
+control period is one ``mj_step(m, d, nstep=k)`` call (split where a push
+starts or ends inside it); :meth:`ComanHumanoid.step_targets`
 feeds a sequence of targets over the period, one per equal slice of it (a
 controller interpolating within its period). Pushes act on the waist body through
-``xfrc_applied`` during a window of physics steps ``[start, start + duration)``.
+``xfrc_applied`` during windows of physics steps ``[start, start + duration)``;
+there may be several (a ramp of pushes), and overlapping ones add up.
 
 Observations are taken on a state made consistent by ``mj_forward`` (``mj_step``
 leaves the sensors one physics step behind the integrated state), which does not
@@ -102,7 +103,7 @@ class ComanHumanoid:
         self._force = [_sensor_slice(m, C.FORCE_SENSORS[s]) for s in C.FEET]
         self._torque = [_sensor_slice(m, C.TORQUE_SENSORS[s]) for s in C.FEET]
         self._steps = 0
-        self._push: tuple[int, int, np.ndarray] | None = None
+        self._pushes: list[tuple[int, int, np.ndarray]] = []
         self._fresh = False
 
     def _sensor_block(self, names: tuple[str, ...]) -> np.ndarray:
@@ -122,20 +123,22 @@ class ComanHumanoid:
         """Restart from a keyframe (state and actuator targets), with no push."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key(keyframe).id)
         self._steps = int(round(self.data.time / self.dt))
-        self._push = None
+        self._pushes = []
         self._fresh = False
         return self.observation()
 
     def set_push(self, start_s: float, duration_s: float, force: np.ndarray) -> None:
         """Push the waist with a world-frame force (3,) [N] during a time window.
 
-        The window is rounded to physics steps; a later call replaces the push.
+        The window is rounded to physics steps. Each call adds a window (a later
+        call does not replace an earlier one; where windows overlap their forces
+        add); :meth:`reset` removes them all.
         """
         force = np.asarray(force, dtype=float)
         if force.shape != (3,) or not np.all(np.isfinite(force)):
             raise StateError(f"push force must be 3 finite numbers, got {force!r}")
         start = int(round(start_s / self.dt))
-        self._push = (start, start + int(round(duration_s / self.dt)), force)
+        self._pushes.append((start, start + int(round(duration_s / self.dt)), force))
 
     def push(self, force: np.ndarray, duration: float) -> None:
         """Push the waist with ``force`` (3,) [N] from now for ``duration`` [s]."""
@@ -179,9 +182,9 @@ class ComanHumanoid:
         """``n`` physics steps, split where a push starts or ends."""
         end = self._steps + n
         cuts = [self._steps, end]
-        if self._push is not None:
-            cuts += [k for k in self._push[:2] if self._steps < k < end]
-        cuts.sort()
+        for push in self._pushes:
+            cuts += [k for k in push[:2] if self._steps < k < end]
+        cuts = sorted(set(cuts))
         for a, b in zip(cuts[:-1], cuts[1:], strict=True):
             self._set_force(a)
             mujoco.mj_step(self.model, self.data, nstep=b - a)
@@ -190,11 +193,10 @@ class ComanHumanoid:
 
     def _set_force(self, step: int) -> None:
         frc = self.data.xfrc_applied[self._waist]
-        p = self._push
-        if p is not None and p[0] <= step < p[1]:
-            frc[:3] = p[2]
-        else:
-            frc[:3] = 0.0
+        frc[:3] = 0.0
+        for start, stop, force in self._pushes:
+            if start <= step < stop:
+                frc[:3] += force
 
     def observation(self) -> HumanoidObservation:
         """Sensor readings and ground truth of the current state."""

@@ -1,0 +1,183 @@
+"""The humanoid log's Foxglove topics (/tf, /scene) and pushes on COMAN: real MuJoCo."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+import mujoco  # noqa: E402
+
+from harness import foxglove as fg  # noqa: E402
+from harness.config import load_experiment  # noqa: E402
+from harness.humanoid_trial import build_setup, geom_primitives  # noqa: E402
+from harness.logs import LogReader  # noqa: E402
+from harness.trial import run_trial  # noqa: E402
+from walking.sim.coman import constants as C  # noqa: E402
+from walking.sim.coman.figures import quat_to_matrix  # noqa: E402
+from walking.sim.coman.humanoid import ComanHumanoid  # noqa: E402
+from walking.sim.coman.model import compile_coman, stand_joint_angles  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+WALK_IN_PLACE = ROOT / "experiments" / "walk_in_place.toml"
+
+
+def _messages(path: Path) -> dict[str, list[tuple[str, float, dict]]]:
+    """Every message by topic: (schema name, log time [s], decoded JSON)."""
+    out: dict[str, list] = {}
+    reader = LogReader(path)
+    for schema, channel, message in reader.messages():
+        out.setdefault(channel.topic, []).append(
+            (schema.name, message.log_time / 1e9, json.loads(message.data)))
+    assert not (reader.truncated or reader.corrupt)
+    return out
+
+
+def _xyzw(q: dict) -> np.ndarray:
+    return np.array([q["w"], q["x"], q["y"], q["z"]])  # back to MuJoCo's order
+
+
+def _xyz(v: dict) -> np.ndarray:
+    return np.array([v["x"], v["y"], v["z"]])
+
+
+def test_humanoid_log_has_valid_tf_and_scene(tmp_path):
+    exp, _ = load_experiment(WALK_IN_PLACE, ["scenario.n_steps=2", "scenario.settle_s=0.2"])
+    run_trial(exp, tmp_path / "trial")
+    topics = _messages(tmp_path / "trial" / "log.mcap")
+    n = 0
+    for messages in topics.values():
+        for name, _, msg in messages:
+            if name.startswith("foxglove."):
+                fg.validate(name, msg)
+                n += 1
+    assert n > 200
+    model = build_setup(exp).model
+    bodies = [model.body(b).name for b in range(1, model.nbody)]
+    # the robot once at t = 0: an entity per body, in its frame, frame-locked
+    name, t0, first = topics["/scene"][0]
+    assert name == "foxglove.SceneUpdate" and t0 == 0.0
+    locked = {e["frame_id"]: e for e in first["entities"] if e["frame_locked"]}
+    assert sorted(locked) == sorted(bodies)
+    assert all(e["id"] == f"body/{e['frame_id']}" for e in locked.values())
+    ids = {e["id"] for e in first["entities"]}
+    assert {"floor", "plan"} <= ids
+    torso = locked["DWYTorso"]  # chest box, head sphere and arm capsules
+    assert torso["cubes"] and torso["spheres"] and torso["cylinders"]
+    (sole,) = locked[C.SOLE_PLATE_BODIES["left"]]["cubes"]  # box: full extents
+    assert _xyz(sole["size"]) == pytest.approx(2 * model.geom(C.SOLE_GEOMS["left"]).size)
+    # then every cycle (50 Hz): world -> every body, and the live entity
+    cycles = len(topics["/control"])
+    tf = topics["/tf"]
+    assert len(tf) == cycles
+    assert all(name == "foxglove.FrameTransforms" for name, _, _ in tf)
+    for _, t, msg in tf:
+        assert [x["child_frame_id"] for x in msg["transforms"]] == bodies
+        assert {x["parent_frame_id"] for x in msg["transforms"]} == {"world"}
+        stamp = msg["transforms"][0]["timestamp"]
+        assert stamp["sec"] + stamp["nsec"] * 1e-9 == pytest.approx(t)
+    waist = tf[0][2]["transforms"][0]
+    assert waist["child_frame_id"] == "Waist"
+    assert _xyz(waist["translation"])[2] == pytest.approx(0.48, abs=0.01)
+    assert np.linalg.norm(_xyzw(waist["rotation"])) == pytest.approx(1.0)
+    live = [e for _, _, m in topics["/scene"] for e in m["entities"] if e["id"] == "live"]
+    assert len(live) == cycles
+    assert all(e["frame_id"] == "world" and e["lines"] and e["cubes"] for e in live)
+    assert all(1 <= len(e["spheres"]) <= 2 for e in live) and len(live[-1]["spheres"]) == 2
+
+
+def test_no_visual_topics_without_recording_visual(tmp_path):
+    exp, _ = load_experiment(WALK_IN_PLACE, ["scenario.n_steps=0", "scenario.settle_s=0.0",
+                                             "recording.visual=false"])
+    run_trial(exp, tmp_path / "trial")
+    topics = _messages(tmp_path / "trial" / "log.mcap")
+    assert "/control" in topics and not {"/tf", "/scene"} & set(topics)
+
+
+def test_geom_primitives_sit_where_mujoco_puts_the_geoms():
+    model = compile_coman()
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(C.STAND_KEYFRAME).id)
+    data.qpos[3:7] = [np.cos(0.2), 0.0, np.sin(0.2), 0.0]  # tilt it: rotations matter
+    mujoco.mj_forward(model, data)
+    kinds = set()
+    for geom in range(model.ngeom):
+        body = int(model.geom_bodyid[geom])
+        if body == 0:
+            continue
+        R_b, p_b = quat_to_matrix(data.xquat[body]), data.xpos[body]
+        parts = geom_primitives(model, geom)
+        R_g = data.geom_xmat[geom].reshape(3, 3)
+        for item in parts["cubes"] + parts["cylinders"]:
+            pose = item["pose"]
+            R = R_b @ quat_to_matrix(_xyzw(pose["orientation"]))
+            np.testing.assert_allclose(p_b + R_b @ _xyz(pose["position"]),
+                                       data.geom_xpos[geom], atol=1e-9)
+            np.testing.assert_allclose(R, R_g, atol=1e-9)
+        kind = int(model.geom_type[geom])
+        kinds.add(kind)
+        size = model.geom_size[geom]
+        if kind == mujoco.mjtGeom.mjGEOM_BOX:
+            assert _xyz(parts["cubes"][0]["size"]) == pytest.approx(2 * size)
+        if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            (cyl,) = parts["cylinders"]
+            assert _xyz(cyl["size"]) == pytest.approx([2 * size[0], 2 * size[0], 2 * size[1]])
+            ends = sorted(
+                (p_b + R_b @ _xyz(s["pose"]["position"]) for s in parts["spheres"]),
+                key=lambda p: float((p - data.geom_xpos[geom]) @ R_g[:, 2]))
+            for end, sign in zip(ends, (-1.0, 1.0), strict=True):
+                np.testing.assert_allclose(end, data.geom_xpos[geom] + sign * size[1] * R_g[:, 2],
+                                           atol=1e-9)
+        if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            assert _xyz(parts["spheres"][0]["size"]) == pytest.approx([2 * size[0]] * 3)
+    assert {mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_SPHERE,
+            mujoco.mjtGeom.mjGEOM_CAPSULE} <= kinds
+
+
+def test_several_push_windows_add_their_impulses():
+    robot = ComanHumanoid(compile_coman(floor=False))
+    obs = robot.reset()
+    v0 = obs.true_com_velocity
+    robot.set_push(0.01, 0.02, [100.0, 0.0, 0.0])
+    robot.set_push(0.05, 0.03, [0.0, -50.0, 0.0])
+    robot.set_push(0.06, 0.01, [20.0, 0.0, 0.0])  # overlaps the second: forces add
+    forces = []  # the force of each period's last physics step
+    for _ in range(10):
+        obs = robot.step(stand_joint_angles(), 0.01)
+        forces.append(obs.push_force[:2].copy())
+    mass = robot.model.body_subtreemass[1]
+    np.testing.assert_allclose((obs.true_com_velocity - v0)[:2],
+                               [(100 * 0.02 + 20 * 0.01) / mass, -50 * 0.03 / mass], rtol=1e-4)
+    np.testing.assert_array_equal(forces[1], [100.0, 0.0])
+    np.testing.assert_array_equal(forces[4], [0.0, 0.0])
+    np.testing.assert_array_equal(forces[5], [0.0, -50.0])
+    np.testing.assert_array_equal(forces[6], [20.0, -50.0])
+    np.testing.assert_array_equal(forces[9], [0.0, 0.0])
+    robot.reset()
+    assert robot.step(stand_joint_angles(), 0.02).push_force.tolist() == [0.0, 0.0, 0.0]
+
+
+def test_a_humanoid_ramp_logs_every_push_and_measures_it(tmp_path):
+    exp, _ = load_experiment(WALK_IN_PLACE, [
+        "scenario.n_steps=8", "scenario.settle_s=0.2", "recording.visual=false",
+        "scenario.push_ramp={start_s = 1.6, period_s = 0.8, first_n = 20.0, "
+        "coarse_step_n = 20.0, switch_n = 40.0, fine_step_n = 10.0, max_n = 60.0, "
+        'direction = "-y"}'])
+    result = run_trial(exp, tmp_path / "trial")
+    m = result.metrics
+    assert m["simulated_s"] == pytest.approx(1.6 + 3 * 0.8 + 0.8)  # a period after the last
+    assert m["fell"] is False
+    assert m["pushes_applied"] == 4
+    assert m["max_withstood_force_n"] == 60.0 and m["fall_push_force_n"] is None
+    total = build_setup(exp).summary["total_mass"]
+    assert m["max_withstood_velocity_change_mps"] == pytest.approx(6.0 / total)
+    events = [(t, e["message"]) for _, t, e in _messages(tmp_path / "trial" / "log.mcap")
+              ["/events"] if "push" in e["message"]]
+    expected = []
+    for start, force in zip((1.6, 2.4, 3.2, 4.0), (20, 40, 50, 60), strict=True):
+        expected += [(start, f"push start: {force} N (0, -{force}) for 0.1 s"),
+                     (start + 0.1, "push end")]
+    assert [text for _, text in events] == [text for _, text in expected]
+    assert [t for t, _ in events] == pytest.approx([t for t, _ in expected])
