@@ -57,6 +57,7 @@ from harness.config import Experiment, PathScenario
 from harness.metrics import TrialTrace, trial_metrics
 from harness.provenance import provenance
 from harness.recording import McapRecorder
+from harness.store import stopped_status, write_json, write_status
 from harness.trial import (
     PushEvents,
     TrialResult,
@@ -480,9 +481,6 @@ class PhasePolygons:
         return self._value
 
 
-def _write_json(path: Path, data: dict) -> None:
-    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
-
 
 def _rms(values: list) -> float:
     a = np.asarray(values, dtype=float)
@@ -502,7 +500,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
             returning False stops the trial early (recorded as such).
     """
     directory.mkdir(parents=True, exist_ok=True)
-    _write_json(directory / "status.json", {"status": "running"})
+    write_status(directory, "running")
     setup = build_setup(exp)
     plan, dt = setup.plan, exp.controller.control_dt_s
     robot = ComanHumanoid(setup.model)
@@ -626,10 +624,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
             if reason is None:
                 log.event(obs.time, "trial complete")
         except BaseException as error:  # the log is closed by the recorder either way
-            stopped = isinstance(error, KeyboardInterrupt | SystemExit)
-            _write_json(directory / "status.json", {
-                "status": "interrupted" if stopped else "error",
-                "error": f"{type(error).__name__}: {error}", "time_s": obs.time})
+            write_status(directory, stopped_status(error), error, obs.time)
             raise
     wall = time.perf_counter() - wall
     metrics = trial_metrics(trace, fell=reason is not None, fall_reason=reason)
@@ -637,8 +632,8 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                                      peak_torque))
     metrics.update(ramp_metrics(exp, trial_pushes, obs.time, fell_at,
                                 float(setup.summary["total_mass"])))
-    _write_json(directory / "metrics.json", metrics)
-    _write_json(directory / "status.json", {"status": "done"})
+    write_json(directory / "metrics.json", metrics)
+    write_status(directory, "done")
     return TrialResult(directory, metrics)
 
 

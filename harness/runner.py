@@ -25,14 +25,11 @@ from harness import paper
 from harness.config import Experiment, SearchConfig, set_key, sweep_points, trial_data
 from harness.executor import make_executor, run_tasks
 from harness.provenance import provenance
-from harness.store import execute_trial, finished_metrics, trial_directory, trial_key
+from harness.store import execute_trial, finished_metrics, trial_directory, trial_key, write_json
 from harness.sweep import bisection
 
 Progress = Callable[[str], None]
 
-
-def _write_json(path: Path, data: dict) -> None:
-    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
 @dataclass(frozen=True)
@@ -120,7 +117,7 @@ def run_experiment(
     directory = run_directory(exp, root)
     (directory / "experiment.toml").write_text(toml_text)
     (directory / "resolved.json").write_text(exp.model_dump_json(indent=2) + "\n")
-    _write_json(directory / "provenance.json", provenance(exp.seed))
+    write_json(directory / "provenance.json", provenance(exp.seed))
     units = [Job(model, point, search) for model in (exp.compare or [exp.model])
              for point in sweep_points(exp) for search in (exp.search or [None])]
     running = [_Running(job, job.run(data)) for job in units]
@@ -183,7 +180,7 @@ def run_experiment(
                     answer(index, outcome)
     metrics = _experiment_metrics(exp, running)
     metrics["trials_run"], metrics["trials_reused"] = counts["run"], counts["reused"]
-    _write_json(directory / "metrics.json", metrics)
+    write_json(directory / "metrics.json", metrics)
     return directory
 
 

@@ -35,6 +35,25 @@ def trial_directory(root: Path, trial: Experiment) -> Path:
     return Path(root) / STORE_DIR / trial_key(trial)[:24]
 
 
+def write_json(path: Path, data: dict) -> None:
+    """Write ``data`` as indented, key-sorted JSON."""
+    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def write_status(directory: Path, status: str, error: BaseException | None = None,
+                 time_s: float | None = None) -> None:
+    """A trial's ``status.json``: ``running``, ``done``, ``interrupted`` or ``error``."""
+    record: dict = {"status": status}
+    if error is not None:
+        record.update(error=f"{type(error).__name__}: {error}", time_s=time_s)
+    write_json(directory / "status.json", record)
+
+
+def stopped_status(error: BaseException) -> str:
+    """The status a trial ends with when ``error`` stops it."""
+    return "interrupted" if isinstance(error, KeyboardInterrupt | SystemExit) else "error"
+
+
 def finished_metrics(directory: Path) -> dict | None:
     """The metrics of a finished trial, or None if it is absent or did not finish."""
     try:

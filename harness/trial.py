@@ -7,7 +7,6 @@ into the trial's directory; ``status.json`` says ``running`` while it runs, then
 ``running``, which the trial store treats as not finished).
 """
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,6 +15,7 @@ import numpy as np
 from harness.config import Experiment, PathScenario
 from harness.metrics import TrialTrace, push_ramp_metrics, trial_metrics
 from harness.provenance import provenance
+from harness.store import stopped_status, write_json, write_status
 from harness.trial_log import TrialLog
 from walking.control.estimator import EstimatorSettings
 from walking.control.mpc import MpcSettings, MpcWeights
@@ -101,9 +101,6 @@ class TrialResult:
     directory: Path
     metrics: dict
 
-
-def _write_json(path: Path, data: dict) -> None:
-    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
 #: Unit vector of each push direction in the config.
@@ -211,7 +208,7 @@ def run_trial(exp: Experiment, directory: Path) -> TrialResult:
 def run_model_plant_trial(exp: Experiment, directory: Path) -> TrialResult:
     """One trial on the model plant (see :func:`run_trial`)."""
     directory.mkdir(parents=True, exist_ok=True)
-    _write_json(directory / "status.json", {"status": "running"})
+    write_status(directory, "running")
     plan = gait_plan(exp)
     model = controller_model(exp)
     framework = WalkingFramework(model, plan, framework_settings(exp))
@@ -259,16 +256,13 @@ def run_model_plant_trial(exp: Experiment, directory: Path) -> TrialResult:
             if isinstance(exp.scenario, PathScenario) and reason is None:
                 log.event(obs.time, "walk complete")
         except BaseException as error:  # the log is closed by the recorder either way
-            stopped = isinstance(error, KeyboardInterrupt | SystemExit)
-            _write_json(directory / "status.json", {
-                "status": "interrupted" if stopped else "error",
-                "error": f"{type(error).__name__}: {error}", "time_s": obs.time})
+            write_status(directory, stopped_status(error), error, obs.time)
             raise
     metrics = trial_metrics(trace, fell=reason is not None, fall_reason=reason)
     metrics.update(_scenario_metrics(exp, plan, trace, reason is not None))
     metrics.update(ramp_metrics(exp, trial_pushes, obs.time, fell_at, float(masses.sum())))
-    _write_json(directory / "metrics.json", metrics)
-    _write_json(directory / "status.json", {"status": "done"})
+    write_json(directory / "metrics.json", metrics)
+    write_status(directory, "done")
     return TrialResult(directory, metrics)
 
 
