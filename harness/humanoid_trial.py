@@ -56,7 +56,6 @@ from harness import foxglove as fg
 from harness.config import Experiment, PathScenario
 from harness.metrics import TrialTrace, trial_metrics
 from harness.provenance import provenance
-from harness.recording import McapRecorder
 from harness.store import stopped_status, write_json, write_status
 from harness.trial import (
     PushEvents,
@@ -67,6 +66,7 @@ from harness.trial import (
     trial_end,
 )
 from harness.trial import footsteps as path_footsteps
+from harness.trial_log import ControlLog
 from walking.exceptions import SolverError
 from walking.framework import Telemetry, WalkingFramework
 from walking.humanoid.command import WaistFeetCommand
@@ -368,29 +368,19 @@ def _foot_cube(foot: Footstep, geometry: FootGeometry, color: tuple) -> dict:
                    foot.yaw)
 
 
-class HumanoidLog:
+class HumanoidLog(ControlLog):
     """The trial's MCAP log (see the module docstring), or nothing when disabled."""
 
     def __init__(self, exp: Experiment, path: Path):
-        self._rec = (McapRecorder(path, exp.recording.flush_every_s)
-                     if exp.recording.enabled else None)
-        self._visual = self._rec is not None and exp.recording.visual
-        self._last_state = None
+        super().__init__(exp, path)
         self._next_visual = 0.0
         self._plan: GaitPlan | None = None
         self._bodies: list[str] = []
         self._waist = 0
 
-    def __enter__(self) -> "HumanoidLog":
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._rec is not None:
-            self._rec.finish()
-
     def start(self, exp: Experiment, setup: HumanoidSetup) -> None:
         """Config, model, provenance, the derived parameters and the static scene."""
-        rec = self._rec
+        rec = self._recorder
         if rec is None:
             return
         rec.attach("trial.json", "application/json", exp.model_dump_json(indent=2).encode())
@@ -413,20 +403,12 @@ class HumanoidLog:
                 [*body_entities(model), fg.scene_entity(0.0, "world", "plan", cubes=feet)]),
                 "foxglove.SceneUpdate")
 
-    def event(self, time_s: float, text: str, level: str = "info") -> None:
-        """An event on /events."""
-        if self._rec is not None:
-            self._rec.event(time_s, text, level)
-
     def cycle(self, tel: Telemetry, robot: dict, zmp_models: dict | None) -> None:
         """One control cycle."""
-        rec = self._rec
+        rec = self._recorder
         if rec is None:
             return
-        if tel.state != self._last_state:
-            rec.event(tel.time, f"{tel.state.name} (step {tel.step})")
-            self._last_state = tel.state
-        rec.log("/control", tel.time, {n: getattr(tel, n) for n in tel.__dataclass_fields__})
+        self.control(tel)
         rec.log("/robot", tel.time, robot)
         if zmp_models is not None:
             rec.log("/robot/zmp_models", zmp_models["time"], zmp_models)
@@ -445,7 +427,7 @@ class HumanoidLog:
         if not self._visual or t < self._next_visual - 1e-9:
             return
         self._next_visual = t + 1.0 / VISUAL_RATE_HZ
-        rec, plan = self._rec, self._plan
+        rec, plan = self._recorder, self._plan
         rec.log("/tf", t, fg.frame_transforms(t, [
             ("world", name, data.xpos[b], xyzw(data.xquat[b]))
             for b, name in enumerate(self._bodies, start=1)]), "foxglove.FrameTransforms")
@@ -576,6 +558,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                 wyaw = yaw_of(waist_R)
                 yaw += math.remainder(wyaw - last_yaw, 2 * math.pi)
                 last_yaw = wyaw
+                torque = float(np.abs(robot.data.actuator_force).max())
                 log.cycle(tel, {
                     "true_com": obs.true_com, "true_com_velocity": obs.true_com_velocity,
                     "waist_position": obs.true_waist_position,
@@ -592,10 +575,10 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                     "ik_exact": exact, "push_force": obs.push_force,
                     "plan_frame_yaw_rad": frame.yaw,
                     "support_slip": frame.target - frame.anchor,
-                    "peak_torque_nm": float(np.abs(robot.data.actuator_force).max()),
+                    "peak_torque_nm": torque,
                 }, models)
                 log.visuals(t, robot.data, support, world_zmp, obs.push_force)
-                peak_torque = max(peak_torque, float(np.abs(robot.data.actuator_force).max()))
+                peak_torque = max(peak_torque, torque)
                 trace.time.append(t)
                 trace.true_zmp.append(m.zmp)
                 trace.zmp_reference.append(tel.zmp_reference)

@@ -29,23 +29,46 @@ COM_COLOR = (0.1, 0.1, 0.9, 1.0)
 PUSH_COLOR = (1.0, 0.5, 0.0, 1.0)
 
 
-class TrialLog:
-    """A trial's MCAP log, or nothing at all when ``recording.enabled`` is false."""
+class ControlLog:
+    """An MCAP log shared by both backends, or nothing when ``recording.enabled`` is
+    false: events, and the framework's telemetry on /control with phase changes."""
 
-    def __init__(self, exp: Experiment, path: Path, plan: GaitPlan, heights: np.ndarray):
-        """Open the log and write what is known before the first cycle."""
+    def __init__(self, exp: Experiment, path: Path):
+        """Open the log (unless recording is disabled)."""
         self._recorder = (McapRecorder(path, exp.recording.flush_every_s)
                           if exp.recording.enabled else None)
-        self._visual = exp.recording.visual
-        self._plan, self._heights = plan, heights
+        self._visual = self._recorder is not None and exp.recording.visual
         self._last_state = None
 
-    def __enter__(self) -> "TrialLog":
+    def __enter__(self):
         return self
 
     def __exit__(self, *exc: object) -> None:
         if self._recorder is not None:
             self._recorder.finish()
+
+    def event(self, time_s: float, text: str, level: str = "info") -> None:
+        """An event on /events."""
+        if self._recorder is not None:
+            self._recorder.event(time_s, text, level)
+
+    def control(self, tel) -> None:
+        """The cycle's telemetry on /control, and an event when the phase changes."""
+        rec = self._recorder
+        if tel.state != self._last_state:
+            rec.event(tel.time, f"{tel.state.name} (step {tel.step})")
+            self._last_state = tel.state
+        rec.log("/control", tel.time, {name: getattr(tel, name)
+                                       for name in tel.__dataclass_fields__})
+
+
+class TrialLog(ControlLog):
+    """A model-plant trial's MCAP log (see the module docstring)."""
+
+    def __init__(self, exp: Experiment, path: Path, plan: GaitPlan, heights: np.ndarray):
+        """Open the log and keep what the visual topics need."""
+        super().__init__(exp, path)
+        self._plan, self._heights = plan, heights
 
     def start(self, exp: Experiment, provenance: dict) -> None:
         """The trial config and provenance, and the static scene (the trial logs each
@@ -66,22 +89,13 @@ class TrialLog:
             rec.log("/scene", 0.0, fg.scene_update(
                 [fg.scene_entity(0.0, "world", "plan", cubes=cubes)]), "foxglove.SceneUpdate")
 
-    def event(self, time_s: float, text: str, level: str = "info") -> None:
-        """An event on /events."""
-        if self._recorder is not None:
-            self._recorder.event(time_s, text, level)
-
     def cycle(self, tel, obs: PlantObservation, samples: list[dict], com: np.ndarray,
               zmp_outside: float, pushing: bool) -> None:
         """Everything of one control cycle."""
         rec = self._recorder
         if rec is None:
             return
-        if tel.state != self._last_state:
-            rec.event(tel.time, f"{tel.state.name} (step {tel.step})")
-            self._last_state = tel.state
-        rec.log("/control", tel.time, {name: getattr(tel, name)
-                                       for name in tel.__dataclass_fields__})
+        self.control(tel)
         for sample in samples:
             rec.log("/plant", sample["time"], {**sample, "masses": list(PLANT_MASSES)})
         rec.log("/plant/sensors", obs.time, {"measured": obs.measured, "com": com,
