@@ -164,6 +164,10 @@ class PushConfig(Strict):
     force_n: Annotated[float, Field(allow_inf_nan=False)] = 0.0
     direction: Literal["x", "y"] = "x"
     recovery_s: PositiveFloat | None = 3.0  # the trial ends this long after the push
+    # Align the push with the gait: it starts at the first such instant at or after
+    # start_s (single support's start or middle, double support's start).
+    phase: Literal["single_support_start", "single_support_mid",
+                   "double_support_start"] | None = None
 
 
 class PushRampConfig(Strict):
@@ -211,6 +215,40 @@ class PushRampConfig(Strict):
         return [self.start_s + k * self.period_s for k in range(len(self.forces()))]
 
 
+class TerrainConfig(Strict):
+    """Uneven ground (Sect. 7.2.4): a square of tiles, each at a random height.
+
+    The square spans ``size_m`` ahead of ``start_x_m`` (world x) and ``size_m``
+    across, centred on the start line. Tile heights are uniform in
+    [``min_height_m``, ``max_height_m``], drawn from the experiment's ``seed``.
+    The ground around the square is at ``ground_height_m`` (default: the lowest
+    tile height, so the robot meets the tiles' height differences and no step
+    onto the square); the robot knows nothing of the terrain.
+    """
+
+    tile_m: PositiveFloat = 0.2
+    size_m: PositiveFloat = 4.0
+    start_x_m: NonNegativeFloat = 0.25
+    min_height_m: NonNegativeFloat = 0.025
+    max_height_m: NonNegativeFloat = 0.05
+    ground_height_m: NonNegativeFloat | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> "TerrainConfig":
+        if self.max_height_m < self.min_height_m:
+            raise ValueError(f"max_height_m ({self.max_height_m}) must not be below "
+                             f"min_height_m ({self.min_height_m})")
+        if not is_multiple(self.size_m, self.tile_m):
+            raise ValueError(f"size_m ({self.size_m}) must be a multiple of tile_m "
+                             f"({self.tile_m})")
+        return self
+
+    @property
+    def ground_m(self) -> float:
+        """The height of the ground around the square [m]."""
+        return self.min_height_m if self.ground_height_m is None else self.ground_height_m
+
+
 class WalkScenario(Strict):
     """Walk straight ahead for ``n_steps`` steps and stand (Sect. 7.1.1-7.1.3).
 
@@ -230,13 +268,130 @@ class WalkScenario(Strict):
     lateral_m: Annotated[float, Field(ge=-0.1, le=0.1, allow_inf_nan=False)] = 0.0
     # The push-recovery ramp (Sect. 7.2.3); walk in place with n_steps enough to last.
     push_ramp: PushRampConfig | None = None
+    # Uneven terrain (Sect. 7.2.4, humanoid only): success is leaving its square.
+    terrain: TerrainConfig | None = None
 
     @model_validator(mode="after")
     def _one_push_kind(self) -> "WalkScenario":
         if self.push is not None and self.push_ramp is not None:
             raise ValueError("push and push_ramp cannot both be set (a trial has one push "
                              "or one ramp): remove scenario.push or scenario.push_ramp")
+        t = self.terrain
+        if t is not None and self.n_steps * self.step_length_m < t.start_x_m + t.size_m:
+            raise ValueError(
+                f"n_steps x step_length_m ({self.n_steps} x {self.step_length_m} m) does not "
+                f"reach the terrain's far edge at {t.start_x_m + t.size_m:g} m: the robot "
+                "could never leave the square")
         return self
+
+
+class DiskScenario(Strict):
+    """Walk around a disk and back to the start (Sect. 7.2.1).
+
+    The robot starts with the disk's centre ``center_distance_m`` to its left and
+    walks counter-clockwise around it with steps of ``step_length_m``, each step's
+    turn chosen from the robot's current position so as to keep
+    ``keep_distance_m`` from the centre (``walking.planning.circuit``), until it is
+    back at the start. Success: no fall, the whole-body COM never over the disk,
+    and the COM back within ``loop_tolerance_m`` of where it started.
+    """
+
+    kind: Literal["disk"]
+    disk_radius_m: PositiveFloat = 1.35
+    center_distance_m: PositiveFloat = 1.8
+    keep_distance_m: PositiveFloat = 2.0
+    step_length_m: PositiveFloat = 0.15
+    lookahead_m: PositiveFloat = 0.5
+    max_turn_rad: Annotated[float, Field(gt=0, le=0.5)] = 0.3
+    loop_tolerance_m: PositiveFloat = 0.3
+    # Steer each step by the robot's true position (humanoid; the footsteps beyond
+    # the MPC's preview are replanned at every step), not only the planned one.
+    steer_by_position: bool = True
+    settle_s: NonNegativeFloat = 1.0
+
+    @model_validator(mode="after")
+    def _check(self) -> "DiskScenario":
+        if not self.disk_radius_m < self.center_distance_m:
+            raise ValueError(f"disk_radius_m ({self.disk_radius_m}) must be below "
+                             f"center_distance_m ({self.center_distance_m}): the robot "
+                             "would start on the disk")
+        if not self.disk_radius_m < self.keep_distance_m:
+            raise ValueError(f"keep_distance_m ({self.keep_distance_m}) must exceed "
+                             f"disk_radius_m ({self.disk_radius_m})")
+        return self
+
+
+class CommandSegment(Strict):
+    """From ``start_s`` on, every step takes the command (X, Y, alpha per step)."""
+
+    start_s: NonNegativeFloat
+    x_m: Annotated[float, Field(allow_inf_nan=False)] = 0.0
+    y_m: Annotated[float, Field(allow_inf_nan=False)] = 0.0
+    yaw_rate_rad_s: Annotated[float, Field(allow_inf_nan=False)] = 0.0
+
+
+#: Sect. 7.2.2: in place, forward, diagonal, diagonal while turning right, in place.
+PAPER_OMNI_SCHEDULE = (
+    CommandSegment(start_s=0.0),
+    CommandSegment(start_s=2.0, x_m=0.1),
+    CommandSegment(start_s=10.0, x_m=0.1, y_m=0.05),
+    CommandSegment(start_s=20.0, x_m=0.2, y_m=0.05, yaw_rate_rad_s=-math.radians(15.0)),
+    CommandSegment(start_s=32.0),
+)
+
+
+class OmniScenario(Strict):
+    """Omnidirectional walking on a command schedule (Sect. 7.2.2).
+
+    Each step takes the command of the segment in force when it starts, times
+    ``scale_factor``, through the first-order lag of ``filter_gain`` per step
+    (``walking.planning.footsteps.CommandFilter``); X and Y are per step, the yaw
+    rate becomes a turn of ``yaw_rate_rad_s x`` the step time per step. Steps run
+    until ``end_s``, then the feet close. ``part = "last"`` runs the schedule's
+    last moving segment alone: in place until the first segment's end, that
+    command for as long as it lasts in the schedule, then in place again.
+    Success: the schedule walked without a fall.
+    """
+
+    kind: Literal["omni"]
+    schedule: list[CommandSegment] = list(PAPER_OMNI_SCHEDULE)
+    end_s: PositiveFloat = 36.0
+    scale_factor: Annotated[float, Field(ge=0, le=5, allow_inf_nan=False)] = 1.0
+    filter_gain: Annotated[float, Field(gt=0, le=1)] = 0.5
+    part: Literal["all", "last"] = "all"
+    settle_s: NonNegativeFloat = 1.0
+
+    @model_validator(mode="after")
+    def _check(self) -> "OmniScenario":
+        starts = [s.start_s for s in self.schedule]
+        if not starts or starts != sorted(starts) or len(set(starts)) != len(starts):
+            raise ValueError(f"schedule start_s must be strictly increasing, got {starts}")
+        if starts[-1] >= self.end_s:
+            raise ValueError(f"end_s ({self.end_s}) must come after the last segment's "
+                             f"start ({starts[-1]})")
+        return self
+
+    def segments(self) -> list[CommandSegment]:
+        """The schedule this trial walks (all of it, or its last moving segment)."""
+        if self.part == "all":
+            return list(self.schedule)
+        moving = [k for k, s in enumerate(self.schedule)
+                  if (s.x_m, s.y_m, s.yaw_rate_rad_s) != (0.0, 0.0, 0.0)]
+        if not moving:
+            return list(self.schedule)
+        k = moving[-1]
+        end = self.schedule[k + 1].start_s if k + 1 < len(self.schedule) else self.end_s
+        first = self.schedule[1].start_s if len(self.schedule) > 1 else 0.0
+        last = self.schedule[k]
+        return [CommandSegment(start_s=0.0),
+                last.model_copy(update={"start_s": first}),
+                CommandSegment(start_s=first + end - last.start_s)]
+
+    def duration_s(self) -> float:
+        """When stepping stops [s from the first step's start]."""
+        if self.part == "all":
+            return self.end_s
+        return self.segments()[-1].start_s + (self.end_s - self.schedule[-1].start_s)
 
 
 class Obstacle(Strict):
@@ -269,9 +424,10 @@ class PathScenario(Strict):
     settle_s: NonNegativeFloat = 1.0
 
 
-Scenario = Annotated[WalkScenario | PathScenario, Field(discriminator="kind")]
+Scenario = Annotated[WalkScenario | PathScenario | DiskScenario | OmniScenario,
+                     Field(discriminator="kind")]
 
-SCENARIO_KINDS = ("walk", "path")
+SCENARIO_KINDS = ("walk", "path", "disk", "omni")
 UNION_TAGS = {"scenario": SCENARIO_KINDS, "plant": ("model", "humanoid")}
 Model = Literal["three_mass", "lipm"]
 
@@ -337,6 +493,21 @@ class Experiment(Strict):
                     f"gait.{name} ({getattr(self.gait, name)}) must be a multiple of "
                     f"controller.control_dt_s ({dt})"
                 )
+        return self
+
+    @model_validator(mode="after")
+    def _check_scenario(self) -> "Experiment":
+        s = self.scenario
+        if getattr(s, "terrain", None) is not None and self.plant.kind != "humanoid":
+            raise ValueError("scenario.terrain needs plant.kind = \"humanoid\" (the model "
+                             "plant has no ground to be uneven)")
+        if isinstance(s, OmniScenario):
+            widest = s.scale_factor * max(abs(g.y_m) for g in s.schedule)
+            if widest >= 2 * self.gait.half_width_m:
+                raise ValueError(
+                    f"scenario.scale_factor x the widest y_m ({widest:g} m) must stay below "
+                    f"2 x gait.half_width_m ({2 * self.gait.half_width_m:g} m), or a foot "
+                    "would land on or across the other")
         return self
 
 

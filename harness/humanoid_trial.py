@@ -53,9 +53,11 @@ import mujoco
 import numpy as np
 
 from harness import foxglove as fg
-from harness.config import Experiment, PathScenario
+from harness.config import DiskScenario, Experiment
 from harness.metrics import TrialTrace, trial_metrics
 from harness.provenance import provenance
+from harness.scenarios import disk_center, scenario_metrics
+from harness.scenarios import footsteps as scenario_footsteps
 from harness.store import stopped_status, write_json, write_status
 from harness.trial import (
     PushEvents,
@@ -65,7 +67,6 @@ from harness.trial import (
     ramp_metrics,
     trial_end,
 )
-from harness.trial import footsteps as path_footsteps
 from harness.trial_log import ControlLog
 from walking.exceptions import SolverError
 from walking.framework import Telemetry, WalkingFramework
@@ -74,12 +75,8 @@ from walking.humanoid.frames import Measurement, PlanFrame, measure, yaw_of
 from walking.humanoid.geometry import BodyGeometry, MassMap, rotate
 from walking.humanoid.ik import joint_targets, roll_pitch
 from walking.models import GRAVITY, LipmModel, ThreeMassModel
-from walking.planning.footsteps import (
-    Footstep,
-    Side,
-    plan_footsteps_from_commands,
-    plan_straight_footsteps,
-)
+from walking.planning.circuit import Circuit, PlanToWorld
+from walking.planning.footsteps import Footstep
 from walking.planning.gait import FootGeometry, GaitPlan, side_index
 from walking.planning.support import distance_outside
 from walking.sim.coman import constants as C
@@ -95,7 +92,14 @@ from walking.sim.coman.model import (
 from walking.sim.coman.sensors import base_orientation_from_imu, measured_zmp, tilt_of
 from walking.sim.coman.statics import StaticTorques
 from walking.sim.coman.summary import robot_summary, three_mass_model
-from walking.state_machine import PhaseTimings
+from walking.sim.terrain import (
+    MIN_TILE_THICKNESS_M,
+    TileField,
+    add_tiles,
+    random_tiles,
+    tile_color,
+)
+from walking.state_machine import PhaseTimings, WalkState
 
 #: The keyframe the trial starts from: standing on the plan's first pair of feet.
 WALK_KEYFRAME = "walk"
@@ -122,24 +126,17 @@ def humanoid_footsteps(exp: Experiment, geometry: BodyGeometry) -> list[Footstep
 
     The robot stands with its waist origin at the world origin, so the first pair
     of sole centres is ``gait.half_width_m`` to either side of the sole offset.
-    A walk with ``turn_rad_per_step`` or ``lateral_m`` is command-driven walking
-    (one command per step, then a closing step beside the last foot).
     """
-    s, half = exp.scenario, exp.gait.half_width_m
-    if isinstance(s, PathScenario):
-        return path_footsteps(exp)
-    x0, y0 = geometry.sole_offsets.mean(axis=0)
-    if not (s.turn_rad_per_step or s.lateral_m):
-        return plan_straight_footsteps(s.n_steps, s.step_length_m, half,
-                                       start_xy=(float(x0), float(y0)))
-    left = Footstep(float(x0), float(y0) + half, 0.0, Side.LEFT)
-    right = Footstep(float(x0), float(y0) - half, 0.0, Side.RIGHT)
-    commands = [[s.step_length_m, s.lateral_m, s.turn_rad_per_step]] * s.n_steps
-    if s.n_steps:
-        commands.append([0.0, 0.0, 0.0])  # the trailing foot closes beside the last
-    first = Side.LEFT if s.lateral_m > 0 else Side.RIGHT  # step out first
-    return plan_footsteps_from_commands(left, right, np.reshape(commands, (-1, 3)), half,
-                                        first_swing=first)
+    return scenario_footsteps(exp, tuple(geometry.sole_offsets.mean(axis=0)))
+
+
+def terrain_field(exp: Experiment) -> TileField | None:
+    """The scenario's tiles (heights from the experiment's seed), if it has any."""
+    t = getattr(exp.scenario, "terrain", None)
+    if t is None:
+        return None
+    return random_tiles(t.size_m, t.tile_m, t.start_x_m, t.min_height_m, t.max_height_m,
+                        t.ground_m, exp.seed)
 
 
 @dataclass(frozen=True)
@@ -156,6 +153,7 @@ class HumanoidSetup:
         three_mass: COMAN's three-mass model (for the ZMP comparison, either way).
         plan: The gait plan (footsteps are sole centres).
         stand: The walking pose's 23 joint angles (waist and arms stay there).
+        terrain: The tiles in the world, if the scenario has uneven terrain.
     """
 
     spec: mujoco.MjSpec
@@ -167,6 +165,7 @@ class HumanoidSetup:
     three_mass: ThreeMassModel
     plan: GaitPlan
     stand: np.ndarray
+    terrain: TileField | None = None
 
 
 def build_setup(exp: Experiment) -> HumanoidSetup:
@@ -176,6 +175,9 @@ def build_setup(exp: Experiment) -> HumanoidSetup:
     spec = build_coman()
     spec.option.timestep = p.physics_dt_s
     stand = add_stand_keyframe(spec, WALK_KEYFRAME, waist_height, g.half_width_m)
+    terrain = terrain_field(exp)
+    if terrain is not None:
+        add_tiles(spec, terrain)
     model = spec.compile()
     summary = robot_summary(model, WALK_KEYFRAME)
     tol = 1e-9
@@ -198,7 +200,7 @@ def build_setup(exp: Experiment) -> HumanoidSetup:
         FootGeometry(g.foot_length_m, g.foot_width_m, g.zmp_scale, g.swing_height_m),
         com_height=g.com_height_m or summary["com_height"], t_start=g.start_s)
     return HumanoidSetup(spec, model, summary, geometry, controller, mass_map, three_mass,
-                         plan, stand)
+                         plan, stand, terrain)
 
 
 class Sensing:
@@ -305,6 +307,7 @@ POLYGON_COLOR = (0.1, 0.7, 0.2, 1.0)
 ZMP_COLOR = (0.9, 0.1, 0.1, 1.0)
 COM_COLOR = (0.1, 0.1, 0.9, 1.0)
 PUSH_COLOR = (1.0, 0.5, 0.0, 1.0)
+DISK_COLOR = (0.6, 0.6, 0.6, 0.6)
 #: The fastest rate of /tf and the live scene [Hz]: playback needs no more.
 VISUAL_RATE_HZ = 50.0
 #: Side of the square floor drawn around the origin [m] (MuJoCo's plane is infinite).
@@ -363,6 +366,27 @@ def body_entities(model: mujoco.MjModel) -> list[dict]:
     return entities
 
 
+def world_entities(exp: Experiment, setup: HumanoidSetup) -> list[dict]:
+    """What the scenario puts in the world: the disk to walk around, the tiles."""
+    out = []
+    s = exp.scenario
+    if getattr(s, "kind", None) == "disk":
+        start = 0.5 * (setup.plan.footsteps[0].position + setup.plan.footsteps[1].position)
+        c = disk_center(s, start)
+        d = 2 * s.disk_radius_m
+        out.append(fg.scene_entity(0.0, "world", "disk", cylinders=[
+            fg.cylinder((*c, 0.05), (d, d, 0.1), DISK_COLOR, (0.0, 0.0, 0.0, 1.0))]))
+    if setup.terrain is not None:
+        field = setup.terrain
+        low, high = float(field.heights.min()), float(field.heights.max())
+        cubes = [fg.cube((*xy, 0.5 * h), (field.tile, field.tile, h),
+                         tuple(tile_color(h, low, high)))
+                 for xy, h in zip(field.centers().reshape(-1, 2), field.heights.ravel(),
+                                  strict=True) if h >= MIN_TILE_THICKNESS_M]
+        out.append(fg.scene_entity(0.0, "world", "terrain", cubes=cubes))
+    return out
+
+
 def _foot_cube(foot: Footstep, geometry: FootGeometry, color: tuple) -> dict:
     return fg.cube((foot.x, foot.y, 0.003), (geometry.length, geometry.width, 0.006), color,
                    foot.yaw)
@@ -400,8 +424,22 @@ class HumanoidLog(ControlLog):
             self._waist = model.body(C.ROOT_BODY).id
             feet = [_foot_cube(f, plan.foot, FOOT_COLOR) for f in plan.footsteps]
             rec.log("/scene", 0.0, fg.scene_update(
-                [*body_entities(model), fg.scene_entity(0.0, "world", "plan", cubes=feet)]),
+                [*body_entities(model), fg.scene_entity(0.0, "world", "plan", cubes=feet),
+                 *world_entities(exp, setup)]),
                 "foxglove.SceneUpdate")
+
+    def replanned(self, t: float, plan: GaitPlan, first: int) -> None:
+        """The plan's footsteps after a replan (``/robot/footsteps``), and the scene's."""
+        rec = self._recorder
+        if rec is None:
+            return
+        rec.log("/robot/footsteps", t, {
+            "first_replaced": first,
+            "footsteps": [[f.x, f.y, f.yaw, f.side.value] for f in plan.footsteps]})
+        if self._visual:
+            feet = [_foot_cube(f, plan.foot, FOOT_COLOR) for f in plan.footsteps]
+            rec.log("/scene", t, fg.scene_update(
+                [fg.scene_entity(t, "world", "plan", cubes=feet)]), "foxglove.SceneUpdate")
 
     def cycle(self, tel: Telemetry, robot: dict, zmp_models: dict | None) -> None:
         """One control cycle."""
@@ -449,6 +487,40 @@ class HumanoidLog(ControlLog):
         rec.log("/scene", t, fg.scene_update([entity]), "foxglove.SceneUpdate")
 
 
+class DiskSteering:
+    """The disk circuit steered by the robot's real position (Sect. 7.2.1).
+
+    At the start of every step the circuit is planned again from the robot's
+    true pose (the simulator's, as a localisation system would give it): the
+    transform from the plan frame to the world is measured at the support foot,
+    and the footsteps beyond the MPC's preview are replaced by the rest of the
+    lap steered from there (``walking.planning.circuit``). The plan ends when the
+    lap closes, so the trial's length follows the robot.
+    """
+
+    def __init__(self, exp: Experiment, plan: GaitPlan, framework: WalkingFramework):
+        s = exp.scenario
+        start = 0.5 * (plan.footsteps[0].position + plan.footsteps[1].position)
+        self._circuit = Circuit(disk_center(s, start), start, s.keep_distance_m,
+                                s.step_length_m, exp.gait.half_width_m, s.lookahead_m,
+                                s.max_turn_rad)
+        self._plan, self._framework, self._step = plan, framework, -1
+
+    def update(self, t: float, frame: PlanFrame) -> int | None:
+        """Replan if a step has just begun; returns the first replaced index, if any."""
+        phase = self._plan.phase_at(t)
+        if phase.state is not WalkState.SINGLE_SUPPORT or phase.step == self._step:
+            return None
+        self._step = phase.step
+        first = self._framework.preview_footsteps(t) + 2
+        if first >= len(self._plan.footsteps) - 1:  # the lap's end is already in view
+            return None
+        to_world = PlanToWorld(frame.target[:2], frame.anchor[:2], -frame.yaw)
+        feet = self._circuit.continue_from(self._plan.footsteps[:first], to_world)
+        self._framework.replan(t, first, feet[first:])
+        return first
+
+
 class PhasePolygons:
     """The plan's support and reach polygons at a time, computed once per phase."""
 
@@ -487,7 +559,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     plan, dt = setup.plan, exp.controller.control_dt_s
     robot = ComanHumanoid(setup.model)
     obs = robot.reset(WALK_KEYFRAME)
-    trial_pushes = pushes(exp)
+    trial_pushes = pushes(exp, plan)
     for push in trial_pushes:  # a single push, or every push of a ramp
         robot.set_push(push.start_s, push.duration_s, [*push.force_n, 0.0])
     sensing = Sensing(setup, exp.plant.ground_truth_state)
@@ -500,11 +572,14 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
     zmp_row = setup.controller.output_names.index("zmp")
     physical = [1] if setup.controller.leg_indices is None else None
-    end = trial_end(exp, plan)
+    steering = (DiskSteering(exp, plan, framework)
+                if isinstance(exp.scenario, DiskScenario) and exp.scenario.steer_by_position
+                else None)
     polygons = PhasePolygons(plan)
     trace, reason, fell_at = TrialTrace(), None, None
     push_events = PushEvents(trial_pushes)
     extra = {"predicted": [], "models": {"three_mass": [], "lipm": []}}
+    world_com = [obs.true_com[:2].copy()]
     start_com, start_yaw = obs.true_com[:2].copy(), yaw_of(quat_to_matrix(obs.true_waist_quat))
     yaw, last_yaw, ik_clipped, peak_torque = 0.0, start_yaw, 0, 0.0
     predicted = None
@@ -512,7 +587,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     with HumanoidLog(exp, directory / "log.mcap") as log:
         log.start(exp, setup)
         try:
-            while obs.time < end - 1e-9:
+            while obs.time < trial_end(exp, plan) - 1e-9:
                 t = obs.time
                 m = sensing.measure(obs)
                 try:
@@ -537,6 +612,8 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                                   "warning")
                     ik_clipped += 1
                 frame = sensing.truth_frame(obs)
+                if steering is not None and (first := steering.update(t, frame)) is not None:
+                    log.replanned(t, plan, first)
                 true_masses = sensing.true_masses(obs, frame)
                 true_com = frame.point(obs.true_com)[:2]
                 true_vel = rotate(frame.yaw, obs.true_com_velocity[:2])
@@ -594,6 +671,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                 predicted = tel.predicted_outputs[:, 0, zmp_row].copy()
 
                 obs = robot.step_targets(q, dt)
+                world_com.append(obs.true_com[:2].copy())
                 for time_s, text in push_events.due(obs.time):
                     log.event(time_s, text)
                 reason = robot.fallen()
@@ -613,6 +691,8 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     metrics = trial_metrics(trace, fell=reason is not None, fall_reason=reason)
     metrics.update(_humanoid_metrics(exp, obs, start_com, yaw, wall, extra, ik_clipped,
                                      peak_torque))
+    metrics.update(scenario_metrics(exp, plan.footsteps, np.asarray(world_com),
+                                    reason is not None))
     metrics.update(ramp_metrics(exp, trial_pushes, obs.time, fell_at,
                                 float(setup.summary["total_mass"])))
     write_json(directory / "metrics.json", metrics)

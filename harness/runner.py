@@ -32,6 +32,12 @@ Progress = Callable[[str], None]
 
 
 
+def succeeded(metrics: dict) -> bool:
+    """Whether a trial succeeded: its ``succeeded`` (no fall, and the scenario's goal),
+    or for metrics stored before that key existed, no fall."""
+    return bool(metrics.get("succeeded", not metrics["fell"]))
+
+
 @dataclass(frozen=True)
 class Job:
     """One model at one sweep point: a single trial, or one search over trials."""
@@ -52,7 +58,7 @@ class Job:
             while True:
                 metrics = yield set_key(trial, s.key, value)
                 low_metrics = low_metrics or metrics
-                value = search.send(not metrics["fell"])
+                value = search.send(succeeded(metrics))
         except StopIteration as stop:
             result = stop.value
         return {
@@ -208,6 +214,36 @@ def _flat(results: list[dict]) -> dict:
     return flat
 
 
+#: A sweep over this key repeats trials (a new terrain, new noise): metrics.json
+#: then also holds ``aggregates`` over it.
+REPEAT_KEY = "seed"
+
+
+def aggregate(results: list[dict], over: str = REPEAT_KEY) -> list[dict]:
+    """Results grouped by model and sweep point without ``over``: how many trials,
+    ``success_rate`` (share with ``succeeded``) and the mean of every number.
+
+    Args:
+        results: ``metrics.json`` results (``model``, ``point`` and metrics).
+        over: The sweep key the trials repeat over.
+    """
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for result in results:
+        point = {k: v for k, v in result["point"].items() if k != over}
+        groups.setdefault((result["model"], json.dumps(point, sort_keys=True)), []).append(result)
+    out = []
+    for (model, point), group in groups.items():
+        numbers = {k for r in group for k, v in r.items()
+                   if isinstance(v, int | float) and not isinstance(v, bool)}
+        means = {}
+        for k in sorted(numbers):
+            values = [r[k] for r in group if isinstance(r.get(k), int | float)]
+            means[f"{k}_mean"] = sum(values) / len(values)
+        out.append({"model": model, "point": json.loads(point), "trials": len(group),
+                    "success_rate": sum(succeeded(r) for r in group) / len(group), **means})
+    return out
+
+
 def _experiment_metrics(exp: Experiment, running: list[_Running]) -> dict:
     groups: dict[tuple[str, str], list[dict]] = {}
     for unit in running:
@@ -217,6 +253,8 @@ def _experiment_metrics(exp: Experiment, running: list[_Running]) -> dict:
                for (model, point), group in groups.items()]
     out: dict[str, Any] = {"experiment": exp.name, "models": exp.compare or [exp.model],
                            "results": results}
+    if REPEAT_KEY in exp.sweep:
+        out["aggregates"] = aggregate(results)
     if exp.name in paper.MODEL_PLANT:
         out["paper"] = paper.MODEL_PLANT[exp.name]
     if len(results) == 1:  # one model, one point: its metrics at the top level too

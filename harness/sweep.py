@@ -7,6 +7,7 @@ per model, per direction, per sweep point) run in parallel while each bisection
 stays sequential.
 """
 
+import math
 from collections.abc import Callable, Generator
 from dataclasses import dataclass
 
@@ -31,29 +32,38 @@ class BisectionResult:
 def bisection(low: float, high: float, resolution: float) -> Generator[float, bool, BisectionResult]:
     """Bisect between ``low`` (expected to succeed) and ``high``, assuming monotony.
 
+    Every value tried lies on the grid ``low + k * resolution`` (or is ``high``),
+    so the result is the largest grid value that succeeded (0.12, not 0.1234 m):
+    the answer is reported at the resolution it was searched at.
+
     Raises:
         ValueError: If the range is empty or the resolution is not positive.
     """
     if low == high or not resolution > 0:
         raise ValueError(f"need low != high and resolution > 0, got [{low}, {high}], {resolution}")
     probes: list[tuple[float, bool]] = []
+    sign = 1.0 if high > low else -1.0
+    n = max(math.ceil(abs(high - low) / resolution - 1e-9), 1)
 
-    def record(value: float, ok: bool) -> bool:
-        probes.append((value, bool(ok)))
+    def value(k: int) -> float:
+        return high if k >= n else round(low + sign * k * resolution, 12)
+
+    def record(k: int, ok: bool) -> bool:
+        probes.append((value(k), bool(ok)))
         return bool(ok)
 
-    if not record(low, (yield low)):
+    if not record(0, (yield value(0))):
         return BisectionResult(None, abs(high - low), False, tuple(probes))
-    if record(high, (yield high)):
+    if record(n, (yield value(n))):
         return BisectionResult(high, 0.0, True, tuple(probes))
-    good, bad = low, high
-    while abs(bad - good) > resolution:
-        middle = 0.5 * (good + bad)
-        if record(middle, (yield middle)):
+    good, bad = 0, n
+    while bad - good > 1:
+        middle = (good + bad) // 2
+        if record(middle, (yield value(middle))):
             good = middle
         else:
             bad = middle
-    return BisectionResult(good, abs(bad - good), False, tuple(probes))
+    return BisectionResult(value(good), abs(value(bad) - value(good)), False, tuple(probes))
 
 
 def bisect_limit(

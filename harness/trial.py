@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.config import Experiment, PathScenario
+from harness.config import Experiment, PathScenario, PushConfig
 from harness.metrics import TrialTrace, push_ramp_metrics, trial_metrics
 from harness.provenance import provenance
+from harness.scenarios import footsteps, scenario_metrics
 from harness.store import stopped_status, write_json, write_status
 from harness.trial_log import TrialLog
 from walking.control.estimator import EstimatorSettings
@@ -22,13 +23,10 @@ from walking.control.mpc import MpcSettings, MpcWeights
 from walking.exceptions import SolverError
 from walking.framework import FrameworkSettings, WalkingFramework
 from walking.models import LipmModel, ThreeMassModel
-from walking.planning.astar import plan_path
-from walking.planning.footsteps import Footstep, plan_footsteps_along_path, plan_straight_footsteps
 from walking.planning.gait import FootGeometry, GaitPlan
-from walking.planning.grid_map import OccupancyGrid
 from walking.planning.support import distance_outside
 from walking.sim.model_plant import FallCriterion, ModelPlant, Push
-from walking.state_machine import PhaseTimings
+from walking.state_machine import PhaseTimings, WalkState
 
 
 def plant_model(exp: Experiment) -> ThreeMassModel:
@@ -60,28 +58,6 @@ def framework_settings(exp: Experiment) -> FrameworkSettings:
                              landing_tolerance_m=c.landing_tolerance_m)
 
 
-def occupancy_grid(scenario: PathScenario) -> OccupancyGrid:
-    """The scenario's grid map with its obstacles inflated."""
-    grid = OccupancyGrid(scenario.bounds, scenario.cell_size_m, scenario.inflation)
-    for obstacle in scenario.obstacles:
-        if obstacle.radius is not None:
-            grid.add_disk(obstacle.center, obstacle.radius)
-        else:
-            grid.add_box(obstacle.center, obstacle.size)
-    return grid
-
-
-def footsteps(exp: Experiment) -> list[Footstep]:
-    """The scenario's footsteps: straight ahead, or along the A* path."""
-    s, half = exp.scenario, exp.gait.half_width_m
-    if isinstance(s, PathScenario):
-        g = exp.gait
-        clearance = s.clearance_m if s.clearance_m is not None else half + g.foot_width_m
-        path = plan_path(occupancy_grid(s).dilated(clearance), s.start, s.goal)
-        return plan_footsteps_along_path(path.waypoints, s.step_length_m, half)
-    return plan_straight_footsteps(s.n_steps, s.step_length_m, half)
-
-
 def gait_plan(exp: Experiment) -> GaitPlan:
     """Footsteps in time, with the shared gait settings."""
     g = exp.gait
@@ -107,18 +83,39 @@ class TrialResult:
 _DIRECTIONS = {"x": (1.0, 0.0), "y": (0.0, 1.0), "-x": (-1.0, 0.0), "-y": (0.0, -1.0)}
 
 
-def pushes(exp: Experiment) -> tuple[Push, ...]:
+def push_start(push: PushConfig, plan: GaitPlan) -> float:
+    """When ``push`` starts [s]: ``start_s``, or with ``phase`` the first instant of
+    that phase of the plan at or after ``start_s``.
+
+    Raises:
+        ValueError: The plan has no such phase after ``start_s``.
+    """
+    if push.phase is None:
+        return push.start_s
+    state = (WalkState.DOUBLE_SUPPORT if push.phase == "double_support_start"
+             else WalkState.SINGLE_SUPPORT)
+    share = 0.5 if push.phase == "single_support_mid" else 0.0
+    for phase in plan.phases:
+        t = phase.t_start + share * phase.duration
+        if phase.state is state and t >= push.start_s - 1e-9:
+            return float(round(t, 9))
+    raise ValueError(f"no {push.phase} after scenario.push.start_s = {push.start_s} s: "
+                     "the plan ends before it")
+
+
+def pushes(exp: Experiment, plan: GaitPlan) -> tuple[Push, ...]:
     """The scenario's pushes on the torso (waist on the humanoid), in time order.
 
-    One for ``scenario.push``, the whole ramp for ``scenario.push_ramp`` (also the
-    pushes that come after the trial's end or a fall; the trial never reaches them),
-    none otherwise.
+    One for ``scenario.push`` (aligned with ``plan`` if it names a gait phase), the
+    whole ramp for ``scenario.push_ramp`` (also the pushes that come after the
+    trial's end or a fall; the trial never reaches them), none otherwise.
     """
     s = exp.scenario
     push = getattr(s, "push", None)
     if push is not None:
         ux, uy = _DIRECTIONS[push.direction]
-        return (Push(push.start_s, push.duration_s, (ux * push.force_n, uy * push.force_n)),)
+        return (Push(push_start(push, plan), push.duration_s,
+                     (ux * push.force_n, uy * push.force_n)),)
     ramp = getattr(s, "push_ramp", None)
     if ramp is not None:
         ux, uy = _DIRECTIONS[ramp.direction]
@@ -142,7 +139,7 @@ def trial_end(exp: Experiment, plan: GaitPlan) -> float:
     walk_end = plan.end_time + s.settle_s
     push = getattr(s, "push", None)
     if push is not None and push.recovery_s is not None:
-        return push.start_s + push.duration_s + push.recovery_s
+        return push_start(push, plan) + push.duration_s + push.recovery_s
     ramp = getattr(s, "push_ramp", None)
     if ramp is not None:
         return min(ramp.start_times()[-1] + ramp.period_s, walk_end)
@@ -213,7 +210,7 @@ def run_model_plant_trial(exp: Experiment, directory: Path) -> TrialResult:
     model = controller_model(exp)
     framework = WalkingFramework(model, plan, framework_settings(exp))
     p = exp.plant
-    trial_pushes = pushes(exp)
+    trial_pushes = pushes(exp, plan)
     plant = ModelPlant(plant_model(exp), p.physics_dt_s, p.noise_std_m, p.noise_clip_m,
                        trial_pushes, exp.seed)
     fall = FallCriterion(p.fall.zmp_margin_m, p.fall.capture_margin_m)
@@ -259,7 +256,8 @@ def run_model_plant_trial(exp: Experiment, directory: Path) -> TrialResult:
             write_status(directory, stopped_status(error), error, obs.time)
             raise
     metrics = trial_metrics(trace, fell=reason is not None, fall_reason=reason)
-    metrics.update(_scenario_metrics(exp, plan, trace, reason is not None))
+    metrics.update(scenario_metrics(exp, plan.footsteps, np.asarray(trace.com),
+                                    reason is not None))
     metrics.update(ramp_metrics(exp, trial_pushes, obs.time, fell_at, float(masses.sum())))
     write_json(directory / "metrics.json", metrics)
     write_status(directory, "done")
@@ -282,19 +280,3 @@ def _append(trace: TrialTrace, tel, obs, now, outside: float, com: np.ndarray, m
     else:  # model order (stance, torso, swing) to plant order (left, torso, right)
         physical = [0, 1, 2] if tel.stance_side == 0 else [2, 1, 0]
     trace.estimate_error.append(tel.estimated_masses - estimated_truth[physical])
-
-
-def _scenario_metrics(exp: Experiment, plan: GaitPlan, trace: TrialTrace, fell: bool) -> dict:
-    s = exp.scenario
-    if not isinstance(s, PathScenario):
-        return {}
-    grid = occupancy_grid(s)
-    g = exp.gait
-    inside = sum(grid.footprint_overlaps(f.position, f.yaw, g.foot_length_m, g.foot_width_m)
-                 for f in plan.footsteps)
-    final = np.asarray(trace.com[-1]) if trace.com else np.full(2, np.inf)
-    reached = (not fell) and float(np.linalg.norm(final - np.asarray(s.goal))) <= s.goal_tolerance_m
-    return {"reached_goal": bool(reached), "footsteps_in_obstacles": int(inside),
-            "n_footsteps": len(plan.footsteps)}
-
-

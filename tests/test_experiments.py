@@ -19,14 +19,34 @@ EXPERIMENTS = sorted((ROOT / "experiments").glob("*.toml"))
 
 #: Overrides that make each experiment short enough for a smoke run.
 SHORT_WALK = ["scenario.n_steps=1", "scenario.settle_s=0.2"]
+SHORT_SEARCH = [
+    "scenario.push.start_s=1.0", "scenario.push.recovery_s=0.4",
+    'search=[{metric = "max_force_positive_n", key = "scenario.push.force_n", '
+    "low = 0.0, high = 40.0, resolution = 20.0}]"]
 SHORT = {
-    "walk": SHORT_WALK,
-    "search": SHORT_WALK + [
-        "scenario.push.start_s=1.0", "scenario.push.recovery_s=0.4",
-        'search=[{metric = "max_force_positive_n", key = "scenario.push.force_n", '
-        "low = 0.0, high = 40.0, resolution = 20.0}]"],
     "path": ["scenario.goal=[0.6, -0.5]", "scenario.obstacles=[]", "scenario.settle_s=0.2"],
+    # a small disk: 5 m round at 0.25 m steps
+    "disk": ["search=[]", "scenario.disk_radius_m=0.3", "scenario.center_distance_m=0.7",
+             "scenario.keep_distance_m=0.8", "scenario.step_length_m=0.25",
+             "scenario.max_turn_rad=0.5", "scenario.settle_s=0.2"],
+    "omni": ["search=[]", "scenario.end_s=2.0", "scenario.settle_s=0.2",
+             "scenario.schedule=[{start_s = 0.0}, {start_s = 0.8, x_m = 0.1, y_m = 0.02}]"],
 }
+
+
+def short_overrides(exp) -> list[str]:
+    """Overrides that keep the experiment's features but make it brief."""
+    s = exp.scenario
+    out = ["sweep={}"] if exp.sweep else []
+    if s.kind != "walk":
+        return out + SHORT[s.kind]
+    if s.terrain is not None:  # a 0.4 m square of tiles, crossed in 7 steps
+        return out + ["scenario.n_steps=7", "scenario.terrain.size_m=0.4",
+                      "scenario.terrain.tile_m=0.2", "scenario.settle_s=0.2"]
+    out += SHORT_WALK
+    if s.push_ramp is not None:
+        out += ["scenario.push_ramp.start_s=1.6", "scenario.push_ramp.period_s=0.5"]
+    return out + (SHORT_SEARCH if exp.search else [])
 
 
 def run(path: Path, tmp_path: Path, overrides: list[str]) -> tuple[dict, Path]:
@@ -39,9 +59,9 @@ def run(path: Path, tmp_path: Path, overrides: list[str]) -> tuple[dict, Path]:
 @pytest.mark.parametrize("path", EXPERIMENTS, ids=lambda p: p.stem)
 def test_smoke(path, model, tmp_path):
     exp, _ = load_experiment(path)
-    kind = "search" if exp.search else exp.scenario.kind
-    metrics, directory = run(path, tmp_path, SHORT[kind] + [f"model={model}"])
-    assert metrics["model"] == model
+    metrics, directory = run(path, tmp_path, short_overrides(exp)
+                             + [f"model={model}", f'compare=["{model}"]'])
+    assert metrics["model"] == model and isinstance(metrics["succeeded"], bool)
     for key in ("fell", "duration_s", "zmp_max_violation_m", "zmp_rms_error_m",
                 "mpc_solve_ms_median", "mpc_solve_ms_p99", "mpc_slack_active_cycles"):
         assert key in metrics

@@ -30,7 +30,9 @@ import numpy as np
 from walking.control.estimator import EstimatorSettings, KalmanEstimator
 from walking.control.follower import ReferenceFollower
 from walking.control.mpc import MpcSettings, MpcSolution, PlaneReferences, WalkingMpc
+from walking.exceptions import PlanningError
 from walking.models.linear_model import LinearModel
+from walking.planning.footsteps import Footstep
 from walking.planning.gait import GaitPlan, GaitSample
 from walking.state_machine import WalkingStateMachine, WalkState
 
@@ -226,6 +228,32 @@ class WalkingFramework:
         self._last_input = np.zeros((2, model.input_dim))
         self._horizon_offsets = dt * np.arange(1, settings.mpc.horizon + 1)
         self._first = True
+
+    def replan(self, time: float, first: int, footsteps: list[Footstep]) -> None:
+        """The dynamic planner's new footsteps from index ``first`` on (Fig. 2).
+
+        Only footsteps beyond what the MPC previews may change: ``first`` must
+        come after the landing of the step in force at the horizon's end.
+
+        Args:
+            time: Now [s].
+            first: Index in ``plan.footsteps`` of the first replaced footstep.
+            footsteps: Its replacements (and all footsteps after them).
+
+        Raises:
+            PlanningError: ``first`` within the previewed footsteps.
+        """
+        seen = self.preview_footsteps(time)
+        if first <= seen:
+            raise PlanningError(f"at t = {time:.2f} s the MPC previews footsteps up to "
+                                f"index {seen}; cannot replan from {first}")
+        before = self.plan.n_steps
+        self.plan.replace_footsteps(first, footsteps)
+        self.state_machine.steps_remaining += self.plan.n_steps - before
+
+    def preview_footsteps(self, time: float) -> int:
+        """Index of the last footstep the MPC previews at ``time``."""
+        return self.plan.phase_at(time + self._horizon_offsets[-1]).step + 2
 
     def measurement_matrix(self) -> np.ndarray:
         """What the estimator measures: every mass position of the model, then the

@@ -11,12 +11,14 @@ from harness.config import (
     apply_overrides,
     load_experiment,
     read_toml,
+    set_key,
     validate_experiment,
 )
 from harness.logs import read_log
 from harness.metrics import push_ramp_metrics
 from harness.trial import gait_plan, pushes, run_trial, trial_end
 from walking.sim.model_plant import Push
+from walking.state_machine import WalkState
 
 ROOT = Path(__file__).resolve().parents[2]
 DISTURBANCE = ROOT / "experiments" / "disturbance.toml"
@@ -66,7 +68,7 @@ def test_push_and_push_ramp_together_are_refused():
 def test_pushes_are_the_whole_ramp_along_its_direction():
     exp = ramp_experiment('scenario.push_ramp={start_s = 2.0, period_s = 1.5, '
                           'max_n = 130.0, direction = "-y"}')
-    assert pushes(exp) == (Push(2.0, 0.1, (0.0, -80.0)), Push(3.5, 0.1, (0.0, -100.0)),
+    assert pushes(exp, gait_plan(exp)) == (Push(2.0, 0.1, (0.0, -80.0)), Push(3.5, 0.1, (0.0, -100.0)),
                            Push(5.0, 0.1, (0.0, -120.0)), Push(6.5, 0.1, (0.0, -130.0)))
 
 
@@ -120,3 +122,22 @@ def test_model_plant_ramp_finds_the_force_it_withstands(tmp_path):
     assert start_times.tolist() == pytest.approx(ramp.start_times()[:m["pushes_applied"]])
     assert texts.count("push end") in (len(starts), len(starts) - 1)  # fell during one?
     assert any(t.startswith("fall:") for t in texts)
+
+
+@pytest.mark.parametrize("phase, state, share", [
+    ("single_support_start", WalkState.SINGLE_SUPPORT, 0.0),
+    ("single_support_mid", WalkState.SINGLE_SUPPORT, 0.5),
+    ("double_support_start", WalkState.DOUBLE_SUPPORT, 0.0),
+])
+def test_a_push_can_be_aligned_with_a_gait_phase(phase, state, share):
+    data = set_key(read_toml(DISTURBANCE), "scenario.push.phase", phase)
+    data = set_key(data, "scenario.push.start_s", 2.05)
+    exp = validate_experiment({k: v for k, v in data.items() if k != "search"}, "test")
+    plan = gait_plan(exp)
+    (push,) = pushes(exp, plan)
+    at = plan.phase_at(push.start_s + 1e-6)
+    assert at.state is state and push.start_s >= 2.05
+    assert push.start_s == pytest.approx(at.t_start + share * at.duration)
+    earlier = [p for p in plan.phases if p.state is state
+               and 2.05 <= p.t_start + share * p.duration < push.start_s - 1e-9]
+    assert not earlier  # the first such instant, not a later one

@@ -35,16 +35,16 @@ class FootHeadings:
     """Heading of each foot along a gait plan (the plan itself samples positions)."""
 
     def __init__(self, plan: GaitPlan):
-        self._phases = plan.phases
-        self._starts = np.array([p.t_start for p in plan.phases])
+        self._plan = plan  # read at every call: the plan may be replanned
 
     def __call__(self, times: np.ndarray) -> np.ndarray:
         """Foot yaws (N, 2) [rad] at the times (N,) [s]."""
         times = np.asarray(times, dtype=float)
         out = np.zeros((times.size, 2))
-        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
+        starts = self._plan.phase_starts
+        index = np.clip(np.searchsorted(starts, times + 1e-9, "right") - 1, 0, None)
         for k in np.unique(index):
-            phase, sel = self._phases[k], index == k
+            phase, sel = self._plan.phases[k], index == k
             stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
             out[sel, stance] = phase.stance.yaw
             if phase.state is WalkState.SINGLE_SUPPORT:

@@ -246,3 +246,39 @@ def plan_footsteps_from_commands(
         support = step_from_command(support, command_filter.update(command), half_width)
         footsteps.append(support)
     return footsteps
+
+
+def commands_from_schedule(
+    starts: np.ndarray, commands: np.ndarray, step_time: float, duration: float
+) -> np.ndarray:
+    """Per-step commands of a time schedule (omnidirectional walking, Sect. 7.2.2).
+
+    Step k starts ``k * step_time`` after the first step and takes the command of
+    the segment in force then; stepping stops at ``duration``.
+
+    Args:
+        starts: Segment start times, increasing, shape (m,) [s after the first step].
+        commands: Each segment's command, shape (m, 3): X [m] and Y [m] per step,
+            yaw rate [rad/s] (it becomes a turn of ``rate * step_time`` per step).
+        step_time: Duration of one step, single plus double support [s].
+        duration: When stepping stops [s after the first step].
+
+    Returns:
+        Array of shape (n, 3), n = floor(duration / step_time): X, Y, alpha [rad].
+
+    Raises:
+        ModelDefinitionError: A non-positive step time, shapes that do not match,
+            or starts that do not increase.
+    """
+    check_positive(step_time=step_time)
+    t0, u = np.asarray(starts, dtype=float), np.asarray(commands, dtype=float)
+    if u.shape != (t0.size, 3) or t0.size == 0:
+        raise ModelDefinitionError(f"need starts (m,) and commands (m, 3), got {t0.shape}, {u.shape}")
+    if np.any(np.diff(t0) <= 0):
+        raise ModelDefinitionError(f"segment starts must increase, got {t0.tolist()}")
+    n = int(math.floor(duration / step_time + 1e-9))
+    times = step_time * np.arange(n)
+    segment = np.clip(np.searchsorted(t0, times + 1e-9, side="right") - 1, 0, None)
+    out = u[segment].copy()
+    out[:, 2] *= step_time
+    return out

@@ -146,8 +146,37 @@ class GaitPlan:
         self.footsteps = list(footsteps)
         self.timings, self.foot = timings, foot
         self.omega = float(np.sqrt(g / com_height))
+        self._t_start = t_start
         self.phases = self._lay_out(t_start)
         self._starts = np.array([p.t_start for p in self.phases])
+
+    def replace_footsteps(self, first: int, footsteps: list[Footstep]) -> None:
+        """Replan: ``footsteps`` replace the plan's from index ``first`` on.
+
+        The phases are laid out again; those that end before the first replaced
+        footstep is lifted are unchanged (the layout depends only on the
+        footsteps before them), so a caller that keeps ``first`` beyond what it
+        has already used sees a continuous plan.
+
+        Raises:
+            ModelDefinitionError: ``first`` inside the initial pair or beyond the
+                plan, or sides that do not alternate.
+        """
+        if not 2 <= first <= len(self.footsteps):
+            raise ModelDefinitionError(
+                f"replanning starts after the initial pair and within the plan's "
+                f"{len(self.footsteps)} footsteps, got index {first}")
+        new = self.footsteps[:first] + list(footsteps)
+        if any(a.side is b.side for a, b in zip(new[2:], new[3:], strict=False)):
+            raise ModelDefinitionError("replanned footsteps must alternate sides")
+        self.footsteps = new
+        self.phases = self._lay_out(self._t_start)
+        self._starts = np.array([p.t_start for p in self.phases])
+
+    @property
+    def phase_starts(self) -> np.ndarray:
+        """Start time of each phase, shape (len(phases),) [s]."""
+        return self._starts
 
     @property
     def n_steps(self) -> int:
