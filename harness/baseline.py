@@ -17,7 +17,7 @@ from typing import Any
 
 from harness.config import load_experiment
 from harness.provenance import provenance
-from harness.runner import run_experiment
+from harness.runner import run_experiments
 
 #: Keys of metrics.json that are not metrics of a model's result.
 _NOT_RESULTS = {"results", "paper", "models", "experiment", "trials_run", "trials_reused"}
@@ -40,14 +40,13 @@ def read_suite(path: Path) -> list[SuiteRun]:
 
 def run_suite(suite: Path, runs_root: Path, jobs: int | None = None,
               progress=lambda _: None) -> list[Path]:
-    """Run every experiment of the suite; returns their run directories."""
-    directories = []
-    for run in read_suite(suite):
+    """Run every experiment of the suite on one pool; returns their run directories."""
+    loaded = []
+    for run in read_suite(suite):  # every file and override is checked before any work
         exp, data = load_experiment(run.experiment, list(run.overrides))
         text = run.experiment.read_text() + "\n# overrides: " + " ".join(run.overrides) + "\n"
-        directories.append(run_experiment(exp, data, text, runs_root, jobs=jobs,
-                                          progress=progress))
-    return directories
+        loaded.append((exp, data, text))
+    return run_experiments(loaded, runs_root, jobs=jobs, progress=progress)
 
 
 def stored_results(run_dir: Path) -> dict:
@@ -106,8 +105,14 @@ def _within(metric: str, expected: Any, value: Any, result: dict, tolerances: di
     return ok, f"+-{tol:.3g}"
 
 
-def compare_run(run_dir: Path, baseline_dir: Path) -> list[Check]:
-    """Every metric of the baseline for this run's experiment, checked."""
+def compare_run(run_dir: Path, baseline_dir: Path, subset: bool = False) -> list[Check]:
+    """Every metric of the baseline for this run's experiment, checked.
+
+    With ``subset``, the run may cover only some of the baseline's results (a
+    reduced run of the same experiment: fewer sweep points or models, coarser
+    searches): only the baseline results the run has are checked, and a run that
+    has none of them fails.
+    """
     run = stored_results(run_dir)
     path = Path(baseline_dir) / f"{run['experiment']}.json"
     if not path.exists():
@@ -116,7 +121,14 @@ def compare_run(run_dir: Path, baseline_dir: Path) -> list[Check]:
     tolerances = tomllib.loads((Path(baseline_dir) / "tolerances.toml").read_text())
     found = {(r["model"], json.dumps(r["point"], sort_keys=True)): r for r in run["results"]}
     checks = []
-    for base in expected["results"]:
+    bases = expected["results"]
+    if subset:
+        bases = [b for b in bases
+                 if (b["model"], json.dumps(b["point"], sort_keys=True)) in found]
+        if not bases:
+            return [Check(run["experiment"], "-", "-", "(results in common)", str(path), None,
+                          "subset", False)]
+    for base in bases:
         key = (base["model"], json.dumps(base["point"], sort_keys=True))
         result = found.get(key)
         for metric, value in base.items():

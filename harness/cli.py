@@ -52,7 +52,7 @@ def run(
         help="Also render the first trial (humanoid) offscreen to this MP4.")] = None,
 ) -> None:
     """Run experiments; the last lines printed are their run directories, one per file."""
-    from harness.runner import run_experiment
+    from harness.runner import run_experiments
 
     if executor not in ("local", "dask"):
         _fail(f"--executor {executor!r}: allowed: local, dask")
@@ -65,14 +65,12 @@ def run(
     if video is not None:
         _render_first_trial(loaded[0][1], loaded[0][2], video, out)
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
-    directories = []
+    suffix = f"\n# overrides: {' '.join(set_)}\n" if set_ else ""
     try:
-        with _progress() as progress:
-            for path, exp, data in loaded:
-                text = path.read_text() + (f"\n# overrides: {' '.join(set_)}\n" if set_ else "")
-                directories.append(run_experiment(
-                    exp, data, text, out, jobs=jobs, executor=executor, address=address,
-                    force=force, progress=progress))
+        with _progress() as progress:  # every file's trials share one pool
+            directories = run_experiments(
+                [(exp, data, path.read_text() + suffix) for path, exp, data in loaded], out,
+                jobs=jobs, executor=executor, address=address, force=force, progress=progress)
     except (KeyboardInterrupt, SystemExit):
         _fail("interrupted: finished trials are kept in the store, unfinished ones "
               "say so in their status.json; run the same command again to resume", 130)
@@ -137,11 +135,13 @@ def compare(
     run_dirs: Annotated[list[Path], typer.Argument(help="Run directories to check.")],
     baseline: Annotated[Path, typer.Option(help="Stored baseline.")] = Path("reports/baseline"),
     all_rows: Annotated[bool, typer.Option("--all", help="Show every metric.")] = False,
+    subset: Annotated[bool, typer.Option(
+        help="The runs are reduced versions: check only the results they share.")] = False,
 ) -> None:
     """Compare runs with the stored baseline; exit 1 on any regression."""
     from harness.baseline import compare_run, format_checks
 
-    checks = [check for run_dir in run_dirs for check in compare_run(run_dir, baseline)]
+    checks = [check for run_dir in run_dirs for check in compare_run(run_dir, baseline, subset)]
     typer.echo(format_checks(checks, all_rows))
     if not all(c.ok for c in checks):
         raise typer.Exit(1)

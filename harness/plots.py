@@ -225,3 +225,106 @@ def plot_push(curves: Sequence[PushCurve], window: tuple[float, float] | None,
     ax.grid(alpha=0.3)
     _legend(ax)
     return _save(figure, savefig)
+
+
+@dataclass(frozen=True)
+class PlanePath:
+    """A humanoid trial in the x-y plane: COM path (n, 2) [m] and footprints (k, 3):
+    x, y [m] and side (0 left, 1 right)."""
+
+    com: np.ndarray
+    footprints: np.ndarray
+
+
+@dataclass(frozen=True)
+class Circle2D:
+    """A circle to draw: centre (2,) [m], radius [m], label, filled or outlined."""
+
+    center: np.ndarray
+    radius: float
+    label: str
+    filled: bool
+
+
+def plot_paths(paths: Mapping[str, PlanePath], savefig: Path,
+               circles: Sequence[Circle2D] = ()) -> Path:
+    """Footprints (blue left, red right; one marker per trial) and COM paths in the
+    x-y plane, with circles such as the disk to walk around (Figs. 10b, 11b)."""
+    figure = _figure(7.0, 6.5)
+    ax = figure.subplots()
+    for circle in circles:
+        ax.add_patch(Circle(circle.center, circle.radius, label=circle.label,
+                            facecolor="0.75" if circle.filled else "none",
+                            edgecolor="0.4", linestyle="-" if circle.filled else "--"))
+    markers = "so^D"
+    for k, (label, path) in enumerate(paths.items()):
+        marker = markers[k % len(markers)]
+        for side, name in ((0, "left"), (1, "right")):
+            feet = path.footprints[path.footprints[:, 2] == side]
+            ax.plot(feet[:, 0], feet[:, 1], linestyle="none", marker=marker, markersize=4,
+                    color=MASS_COLORS[name], alpha=0.6, label=f"{name} foot ({label})")
+        ax.plot(path.com[:, 0], path.com[:, 1], color="black",
+                linestyle=MODEL_STYLES[k % len(MODEL_STYLES)], label=f"COM ({label})")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.autoscale_view()
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    _legend(ax)
+    return _save(figure, savefig)
+
+
+def plot_push_ramp(curves: Sequence[PushCurve], windows: Sequence[tuple[float, float, float]],
+                   savefig: Path) -> Path:
+    """COM velocity through a push ramp, one line per model, each push shaded and
+    labelled with its force (Fig. 12b); ``force_n`` of a curve is the largest push
+    that model withstood, a cross marks its fall."""
+    figure = _figure(10.0, 4.0)
+    ax = figure.subplots()
+    for k, (start, end, force) in enumerate(windows):
+        ax.axvspan(start, max(end, start + 0.1), color="0.8", label="push" if k == 0 else None)
+        ax.annotate(f"{force:g} N", (start, 1.0), xycoords=("data", "axes fraction"),
+                    fontsize="x-small", rotation=90, va="top", ha="right")
+    models = [curve.model for curve in curves]
+    for curve in curves:
+        ax.plot(curve.time_s, curve.velocity_mps, linestyle=model_style(models, curve.model),
+                color="black", linewidth=0.8,
+                label=f"{curve.model} (withstood {curve.force_n:g} N)")
+        if curve.fell and len(curve.time_s):
+            ax.plot(curve.time_s[-1], curve.velocity_mps[-1], marker="x", color="tab:red",
+                    markersize=9)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("COM velocity x [m/s]")
+    ax.grid(alpha=0.3)
+    _legend(ax)
+    return _save(figure, savefig)
+
+
+@dataclass(frozen=True)
+class HeightCurve:
+    """COM height (n,) [m] against forward distance (n,) [m]; whether it fell."""
+
+    x: np.ndarray
+    z: np.ndarray
+    fell: bool
+
+
+def plot_heights(curves: Mapping[float, Mapping[str, HeightCurve]], savefig: Path) -> Path:
+    """COM height against x, one panel per tile size, one line per model, a fall
+    marked by a cross (Fig. 13b)."""
+    sizes = sorted(curves)
+    figure = _figure(8.0, 2.4 * len(sizes))
+    axes = np.atleast_1d(figure.subplots(len(sizes), 1, sharex=True))
+    for ax, size in zip(axes, sizes, strict=True):
+        models = list(curves[size])
+        for model, curve in curves[size].items():
+            ax.plot(curve.x, curve.z, color="black", linestyle=model_style(models, model),
+                    label=model)
+            if curve.fell and len(curve.x):
+                ax.plot(curve.x[-1], curve.z[-1], marker="x", color="tab:red", markersize=9)
+        ax.set_ylabel("COM z [m]")
+        ax.set_title(f"tiles {100 * size:g} cm", fontsize="small")
+        ax.grid(alpha=0.3)
+        _legend(ax)
+    axes[-1].set_xlabel("x [m]")
+    return _save(figure, savefig)

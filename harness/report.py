@@ -6,8 +6,8 @@
     <out>/<experiment>/report.html    one self-contained file, figures inlined
     <out>/<experiment>/figures/*.png  byte-stable figures (see :mod:`harness.plots`)
 
-and ``<out>/table2/`` (report.md, report.html, table2.csv) with the humanoid
-experiments of the paper's Table 2, or a list of those not run yet. Both formats are
+and ``<out>/table2/`` with the humanoid experiments of the paper's Table 2 (see
+:mod:`harness.table2`), or a list of those not run yet. Both formats are
 rendered from one list of blocks, so they always say the same.
 """
 
@@ -30,16 +30,6 @@ from harness.logs import read_log
 from harness.paper import MODEL_PLANT
 from harness.trial import gait_plan
 
-#: Table 2 of the paper (Sect. 7.2, humanoid): experiment -> metric and both models' values.
-TABLE2 = {
-    "disk": {"metric": "max_step_length_m", "lipm": 0.12, "three_mass": 0.22},
-    "omni": {"metric": "max_scale_factor", "lipm": 1.03, "three_mass": 1.16},
-    "push": {"metric": "max_withstood_force_n", "lipm": 100.0, "three_mass": 150.0},
-    "terrain": {"metric": "success_rate", "lipm": 0.0, "three_mass": 1.0},
-}
-BASELINE, PROPOSED = "lipm", "three_mass"
-#: The project's experiment files, for the commands that reproduce a missing result.
-EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 #: Topics a trace is assembled from (a topic a log lacks is skipped).
 TRACE_TOPICS = ("/control", "/plant", "/plant/sensors", "/robot")
 CSS = """body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;color:#222}
@@ -102,10 +92,12 @@ def write_reports(run_dirs: list[Path] | None, runs_root: Path, out_root: Path) 
     """
     runs_root, out_root = Path(runs_root), Path(out_root)
     dirs = latest_runs(runs_root) if run_dirs is None else [Path(d) for d in run_dirs]
+    from harness.table2 import latest_comparing_runs, write_table2_report  # imports this
+
     runs = [Run.load(d) for d in dirs]
     written = [write_run_report(run, out_root / run.name) for run in runs]
-    table2 = {name: _table2_run(name, runs, runs_root) for name in TABLE2}
-    written.append(write_table2_report(table2, out_root / "table2"))
+    written.append(write_table2_report(latest_comparing_runs(runs_root, runs),
+                                       out_root / "table2"))
     return written
 
 
@@ -496,75 +488,14 @@ def sensor_columns(log: pd.DataFrame) -> pd.DataFrame:
     return _frame(log, _xy("com", _array(log, "com")))
 
 
+def robot_columns(log: pd.DataFrame) -> pd.DataFrame:
+    """/robot (humanoid): the sensors' ZMP and the true COM, in the plan frame (the
+    footsteps' frame), and the true COM velocity (world)."""
+    velocity = _array(log, "true_com_velocity")
+    return _frame(log, {**_xy("zmp", _array(log, "zmp_measured")),
+                        **_xy("com", _array(log, "true_com_plan")),
+                        **_xy("com_v", None if velocity is None else velocity[:, :2], "mps")})
+
+
 TOPIC_COLUMNS = {"/control": control_columns, "/plant": body_columns,
-                 "/plant/sensors": sensor_columns, "/robot": body_columns}
-
-
-# --- Table 2 ---------------------------------------------------------------------------
-
-def compares_both(run: Run) -> bool:
-    return {BASELINE, PROPOSED} <= set(run.models)
-
-
-def _table2_run(name: str, runs: list[Run], runs_root: Path) -> Run | None:
-    """The run for a Table 2 row: the last reported one comparing both models, else the
-    latest such run under ``runs_root``."""
-    given = [run for run in runs if run.name == name and compares_both(run)]
-    if given:
-        return given[-1]
-    stored = (Run.load(d) for d in reversed(_finished(runs_root / name)))
-    return next((run for run in stored if compares_both(run)), None)
-
-
-def improvement(proposed: float | None, baseline: float | None) -> float | None:
-    """``(three_mass - lipm) / lipm`` in percent; None where undefined."""
-    if proposed is None or baseline is None or baseline == 0:
-        return None
-    return 100 * (proposed - baseline) / baseline
-
-
-def table2(runs: dict[str, Run | None]) -> pd.DataFrame:
-    """Paper and ours for both models, per Table 2 experiment (numbers; NaN if not run)."""
-    rows = []
-    for name, paper in TABLE2.items():
-        run, metric = runs.get(name), paper["metric"]
-        ours = {m: run.results(m)[0].get(metric) if run else None for m in (BASELINE, PROPOSED)}
-        rows.append({"experiment": name, "metric": metric,
-                     "paper_lipm": paper[BASELINE], "paper_three_mass": paper[PROPOSED],
-                     "paper_improvement_pct": improvement(paper[PROPOSED], paper[BASELINE]),
-                     "lipm": ours[BASELINE], "three_mass": ours[PROPOSED],
-                     "improvement_pct": improvement(ours[PROPOSED], ours[BASELINE]),
-                     "run": str(run.directory) if run else None})
-    return pd.DataFrame(rows).astype({c: float for c in (
-        "paper_improvement_pct", "lipm", "three_mass", "improvement_pct")})
-
-
-def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
-    """Write ``out/report.md``, ``report.html`` and ``table2.csv``; returns report.md."""
-    table = table2(runs)
-    out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out / "table2.csv", index=False)
-    shown = table.drop(columns="run").set_index("experiment").map(fmt)
-    blocks: list[Block] = [
-        ("h1", "Table 2: humanoid results, LIPM vs three-mass"),
-        ("p", "The paper's Table 2 (Sect. 7.2, COMAN) beside ours; improvement = "
-              "(three_mass - lipm) / lipm in percent, — where undefined or not run."),
-        ("table", shown)]
-    missing = [name for name in TABLE2 if runs.get(name) is None]
-    if missing:
-        blocks += [("h2", "Missing experiments"),
-                   ("p", "No run comparing both models yet for: "
-                         + ", ".join(f"`{name}`" for name in missing) + ". Run them with:"),
-                   ("pre", "\n".join(map(table2_command, missing)))]
-    used = [f"{name}: `{run.directory}`" for name, run in runs.items() if run is not None]
-    if used:
-        blocks += [("h2", "Runs"), ("p", "; ".join(used) + ".")]
-    return _write(blocks, out)
-
-
-def table2_command(name: str) -> str:
-    """The command that runs a Table 2 experiment with both models."""
-    path = EXPERIMENTS / f"{name}.toml"
-    command = shlex.join(["tmh", "run", f"experiments/{name}.toml",
-                          "--set", f'compare=["{PROPOSED}","{BASELINE}"]'])
-    return command + ("" if path.is_file() else "   # experiment file not written yet")
+                 "/plant/sensors": sensor_columns, "/robot": robot_columns}

@@ -120,74 +120,120 @@ def run_experiment(
         force: Re-run trials even when the store has them finished.
         progress: Called with a line of text as trials finish.
     """
-    directory = run_directory(exp, root)
-    (directory / "experiment.toml").write_text(toml_text)
-    (directory / "resolved.json").write_text(exp.model_dump_json(indent=2) + "\n")
-    write_json(directory / "provenance.json", provenance(exp.seed))
-    units = [Job(model, point, search) for model in (exp.compare or [exp.model])
-             for point in sweep_points(exp) for search in (exp.search or [None])]
-    running = [_Running(job, job.run(data)) for job in units]
+    return run_experiments([(exp, data, toml_text)], root, jobs=jobs, executor=executor,
+                           address=address, force=force, progress=progress)[0]
+
+
+class _ExperimentRun:
+    """One experiment's run directory, its jobs and its manifest, while it runs."""
+
+    def __init__(self, exp: Experiment, data: dict, toml_text: str, root: Path):
+        self.exp, self.data, self.root = exp, data, root
+        self.directory = run_directory(exp, root)
+        (self.directory / "experiment.toml").write_text(toml_text)
+        (self.directory / "resolved.json").write_text(exp.model_dump_json(indent=2) + "\n")
+        write_json(self.directory / "provenance.json", provenance(exp.seed))
+        units = [Job(model, point, search) for model in (exp.compare or [exp.model])
+                 for point in sweep_points(exp) for search in (exp.search or [None])]
+        self.running = [_Running(job, job.run(data)) for job in units]
+        self.counts = {"run": 0, "reused": 0}
+        self.manifest = open(self.directory / "manifest.jsonl", "a")
+
+    @property
+    def finished(self) -> bool:
+        return all(u.result is not None for u in self.running)
+
+    def close(self) -> Path:
+        """Write metrics.json; returns the run directory."""
+        metrics = _experiment_metrics(self.exp, self.running)
+        metrics["trials_run"], metrics["trials_reused"] = self.counts["run"], self.counts["reused"]
+        write_json(self.directory / "metrics.json", metrics)
+        return self.directory
+
+
+def run_experiments(
+    experiments: list[tuple[Experiment, dict, str]],
+    root: Path,
+    *,
+    jobs: int | None = None,
+    executor: str = "local",
+    address: str | None = None,
+    force: bool = False,
+    progress: Progress = lambda _: None,
+) -> list[Path]:
+    """Run several experiments on one pool, their trials interleaved so every
+    worker stays busy; returns their run directories in order.
+
+    Args:
+        experiments: ``(experiment, raw config dict, file text)`` per experiment
+            (see :func:`run_experiment`).
+        root, jobs, executor, address, force, progress: As in :func:`run_experiment`.
+    """
+    runs = [_ExperimentRun(exp, data, text, root) for exp, data, text in experiments]
     ready: deque[str] = deque()  # trial keys to submit
-    waiting: dict[str, list[int]] = {}  # trial key -> jobs waiting for it
+    waiting: dict[str, list[tuple[int, int]]] = {}  # trial key -> (run, job) waiting for it
     requests: dict[str, Experiment] = {}
-    counts = {"run": 0, "reused": 0}
-    with open(directory / "manifest.jsonl", "a") as manifest:
 
-        def answer(index: int, metrics: dict | None) -> None:
-            """Feed a job its trial's metrics (None to start it); queue what it asks next."""
-            unit = running[index]
-            while True:
-                try:
-                    request = (next(unit.generator) if metrics is None
-                               else unit.generator.send(metrics))
-                except StopIteration as stop:
-                    unit.result, unit.request = stop.value, None
-                    return
-                trial = Experiment.model_validate(request)
-                unit.request = request
-                path = trial_directory(root, trial)
-                cached = None if force else finished_metrics(path)
-                manifest.write(json.dumps({
-                    "job": index, "model": unit.job.model, "point": unit.job.point,
-                    "search": unit.job.search.metric if unit.job.search else None,
-                    "value": _value_at(request, unit.job.search), "trial": trial_key(trial),
-                    "path": str(path.relative_to(root)), "reused": cached is not None}) + "\n")
-                manifest.flush()
-                if cached is None:
-                    key = trial_key(trial)
-                    if key not in waiting:  # one run per trial, however many jobs ask
-                        waiting[key], requests[key] = [], trial
-                        ready.append(key)
-                    waiting[key].append(index)
-                    return
-                counts["reused"] += 1
-                metrics = cached
+    def answer(r: int, index: int, metrics: dict | None) -> None:
+        """Feed a job its trial's metrics (None to start it); queue what it asks next."""
+        run = runs[r]
+        unit = run.running[index]
+        while True:
+            try:
+                request = (next(unit.generator) if metrics is None
+                           else unit.generator.send(metrics))
+            except StopIteration as stop:
+                unit.result, unit.request = stop.value, None
+                return
+            trial = Experiment.model_validate(request)
+            unit.request = request
+            path = trial_directory(root, trial)
+            cached = None if force else finished_metrics(path)
+            run.manifest.write(json.dumps({
+                "job": index, "model": unit.job.model, "point": unit.job.point,
+                "search": unit.job.search.metric if unit.job.search else None,
+                "value": _value_at(request, unit.job.search), "trial": trial_key(trial),
+                "path": str(path.relative_to(root)), "reused": cached is not None}) + "\n")
+            run.manifest.flush()
+            if cached is None:
+                key = trial_key(trial)
+                if key not in waiting:  # one run per trial, however many jobs ask
+                    waiting[key], requests[key] = [], trial
+                    ready.append(key)
+                waiting[key].append((r, index))
+                return
+            run.counts["reused"] += 1
+            metrics = cached
 
-        def tasks():
-            while any(u.result is None for u in running):
-                if ready:
-                    key = ready.popleft()
-                    trial = requests.pop(key)
-                    yield key, (trial.model_dump_json(), str(trial_directory(root, trial)))
-                else:
-                    yield None
+    def tasks():
+        while not all(run.finished for run in runs):
+            if ready:
+                key = ready.popleft()
+                trial = requests.pop(key)
+                yield key, (trial.model_dump_json(), str(trial_directory(root, trial)))
+            else:
+                yield None
 
-        for index in range(len(running)):
-            answer(index, None)
+    try:
+        for r, run in enumerate(runs):
+            for index in range(len(run.running)):
+                answer(r, index, None)
         with make_executor(executor, jobs, address) as (factory, workers):
             for key, outcome in run_tasks(factory, execute_trial, tasks(), workers):
                 if isinstance(outcome, BaseException):
                     raise outcome
-                counts["run"] += 1
-                indices = waiting.pop(key)
-                progress(f"{exp.name}: {counts['run']} trials run, {counts['reused']} reused "
-                         f"({running[indices[0]].job.model}{_describe(running[indices[0]])})")
-                for index in indices:
-                    answer(index, outcome)
-    metrics = _experiment_metrics(exp, running)
-    metrics["trials_run"], metrics["trials_reused"] = counts["run"], counts["reused"]
-    write_json(directory / "metrics.json", metrics)
-    return directory
+                who = waiting.pop(key)
+                first_run, first_index = who[0]
+                runs[first_run].counts["run"] += 1
+                run, unit = runs[first_run], runs[first_run].running[first_index]
+                progress(f"{run.exp.name}: {run.counts['run']} trials run, "
+                         f"{run.counts['reused']} reused ({unit.job.model}{_describe(unit)})")
+                for r, index in who:
+                    answer(r, index, outcome)
+    finally:
+        for run in runs:
+            run.manifest.close()
+    return [run.close() for run in runs]
 
 
 def _value_at(request: dict, search: SearchConfig | None) -> Any:

@@ -10,8 +10,9 @@ import pytest
 from matplotlib.image import imread
 
 from harness.config import load_experiment
-from harness.report import TABLE2, Run, write_reports, write_table2_report
+from harness.report import Run, write_reports
 from harness.runner import run_experiment
+from harness.table2 import ROWS, TABLE2, write_table2_report
 
 ROOT = Path(__file__).resolve().parents[2]
 COMPARE = 'compare=["three_mass","lipm"]'
@@ -95,12 +96,14 @@ def test_table2_lists_the_missing_experiments(reports):
     out = reports.out
     text = (out / "a" / "table2" / "report.md").read_text()
     assert "## Missing experiments" in text
+    assert "tmh run experiments/disk.toml experiments/omni.toml" in text
     for name, row in TABLE2.items():
-        assert f"tmh run experiments/{name}.toml" in text
         assert f"| {name} | {row['metric']} |" in text
+    for name in ("disk", "omni", "push", "push_phases", "terrain"):
+        assert f"experiments/{name}.toml" in text
     csv = (out / "a" / "table2" / "table2.csv").read_text().splitlines()
-    assert csv[0].startswith("experiment,metric,paper_lipm,paper_three_mass")
-    assert len(csv) == 1 + len(TABLE2)
+    assert csv[0].startswith("row,metric,lipm,three_mass,improvement_pct,resolution")
+    assert len(csv) == 1 + len(ROWS)
 
 
 def test_table2_fills_a_row_from_a_run_comparing_both_models(reports, tmp_path):
@@ -114,11 +117,12 @@ def test_table2_fills_a_row_from_a_run_comparing_both_models(reports, tmp_path):
     (run / "metrics.json").write_text(json.dumps(metrics))
     write_table2_report({"push": Run.load(run)}, tmp_path / "table2")
     lines = (tmp_path / "table2" / "table2.csv").read_text().splitlines()
-    rows = {row["experiment"]: row for row in csv.DictReader(lines)}
+    rows = {row["row"]: row for row in csv.DictReader(lines)}
     assert float(rows["push"]["three_mass"]) == 120.0 and float(rows["push"]["lipm"]) == 80.0
     assert float(rows["push"]["improvement_pct"]) == pytest.approx(50.0)
     assert rows["disk"]["three_mass"] == ""
     text = (tmp_path / "table2" / "report.md").read_text()
-    assert "| push | max_withstood_force_n | 100 | 150 | 50 | 80 | 120 | 50 |" in text
+    assert "| push | max_withstood_force_n | 80 | 120 | 50 | — | — | 100 | 150 | 50 |" in text
+    assert "three-mass better: push" in text
     assert "`push`" not in text.split("## Missing experiments")[1].split("## Runs")[0]
     shutil.rmtree(run.parent)  # the other tests' runs root stays as it was

@@ -10,6 +10,7 @@ from walking.planning.footsteps import (
     CommandFilter,
     Footstep,
     Side,
+    commands_from_schedule,
     plan_footsteps_along_path,
     plan_footsteps_from_commands,
     plan_straight_footsteps,
@@ -170,3 +171,14 @@ def test_commands_bad_arguments():
         plan_footsteps_from_commands(right, left, np.zeros((2, 3)), D)
     with pytest.raises(ModelDefinitionError):
         plan_footsteps_from_commands(left, right, np.zeros((2, 2)), D)
+
+
+def test_a_schedule_gives_each_step_the_command_in_force_when_it_starts():
+    starts = np.array([0.0, 1.0, 2.0])
+    commands = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.2, 0.05, -0.25]])
+    u = commands_from_schedule(starts, commands, 0.4, 3.0)
+    assert u.shape == (7, 3)  # steps at 0, 0.4, ..., 2.4 s
+    assert u[:, 0] == pytest.approx([0, 0, 0, 0.1, 0.1, 0.2, 0.2])
+    assert u[5] == pytest.approx([0.2, 0.05, -0.25 * 0.4])  # a yaw rate becomes a turn per step
+    with pytest.raises(ModelDefinitionError):
+        commands_from_schedule(np.array([1.0, 0.0]), commands[:2], 0.4, 3.0)

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from walking.exceptions import ModelDefinitionError
 from walking.planning.footsteps import Side, plan_straight_footsteps
 from walking.planning.gait import FootGeometry, GaitPlan
 from walking.planning.support import distance_outside
@@ -159,3 +160,20 @@ def test_swing_foot_lifts_off_and_lands_at_the_planned_footholds():
         np.testing.assert_allclose(feet[3, swing], [*phase.landing.position, 0.0], atol=1e-15)
         for f in feet:  # the stance foot does not move
             np.testing.assert_allclose(f[1 - swing], [*phase.stance.position, 0.0], atol=1e-15)
+
+
+def test_replacing_footsteps_keeps_the_phases_before_them():
+    timings, foot = PhaseTimings(1.0, 0.6, 0.4), FootGeometry(0.2, 0.1, 0.9, 0.05)
+    plan = GaitPlan(plan_straight_footsteps(6, 0.1, 0.1), timings, foot, 0.8, t_start=0.5)
+    before = list(plan.phases)
+    longer = plan_straight_footsteps(9, 0.1, 0.1)
+    plan.replace_footsteps(5, longer[5:])
+    assert plan.n_steps == 10 and plan.end_time > before[-1].t_start  # 9 + closing step
+
+    def key(p):
+        return (p.state, p.t_start, p.step, p.stance, p.other, p.landing)
+
+    kept = [key(p) for p in before if p.step < 3]  # steps whose landings stayed (index <= 4)
+    assert [key(p) for p in plan.phases[:len(kept)]] == kept
+    with pytest.raises(ModelDefinitionError):
+        plan.replace_footsteps(1, longer[1:])

@@ -1,0 +1,424 @@
+"""The paper's Table 2 (Sect. 7.2, COMAN) beside ours, with the figures of Sect. 7.2.
+
+``write_table2_report`` writes ``<out>/report.md``, ``report.html``, ``table2.csv``
+and ``figures/`` from the latest runs of the Table 2 experiments that compare both
+models (``experiments/{disk,omni,push,push_phases,terrain}.toml``):
+
+- Table 2: each row's metric for both models, ours and the paper's, the
+  improvement ``(three_mass - lipm) / lipm`` in percent (for a success rate, in
+  percentage points, as the paper's 100 for "failed" to "success"), and the
+  search's resolution;
+- pushes per direction and gait phase, terrain per tile size;
+- the paper's underlying claim tested directly: per scenario, each model's ZMP
+  prediction against the ZMP the ankle force/torque sensors measure, and on the
+  very same motion the ZMP of eq. (4) (three masses) against the cart-table's
+  (one mass);
+- figures: feet and COM around the disk (Fig. 10b) and on the omnidirectional
+  schedule (Fig. 11b), the COM velocity through the push ramp with the push
+  windows (Fig. 12b), the COM height on the tiles (Fig. 13b).
+"""
+
+import json
+import math
+import shlex
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from harness import plots
+from harness.logs import read_log
+from harness.report import Block, Run, _finished, _write, fmt
+
+BASELINE, PROPOSED = "lipm", "three_mass"
+MODELS = (BASELINE, PROPOSED)
+#: The experiments Table 2 reads, in the order of the paper's rows.
+EXPERIMENTS = ("disk", "omni", "push", "push_phases", "terrain")
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row of Table 2: where our value comes from and what the paper says.
+
+    Attributes:
+        key: Row name.
+        experiment: The experiment it is read from.
+        metric: The metric (a result's, or ``success_rate`` over a sweep).
+        point: The sweep point's values the result must have (empty: the first).
+        paper: The paper's values per model (None where it gives none).
+        paper_improvement_pct: The paper's printed improvement [%].
+    """
+
+    key: str
+    experiment: str
+    metric: str
+    point: dict
+    paper: dict
+    paper_improvement_pct: float
+
+
+ROWS = (
+    Row("disk", "disk", "max_step_length_m", {}, {BASELINE: 0.12, PROPOSED: 0.22}, 83.0),
+    Row("omni", "omni", "max_scale_factor", {"scenario.part": "all"},
+        {BASELINE: 1.03, PROPOSED: 1.16}, 13.0),
+    Row("omni_last_segment", "omni", "max_scale_factor", {"scenario.part": "last"},
+        {BASELINE: None, PROPOSED: None}, 13.0),
+    Row("push", "push", "max_withstood_force_n", {}, {BASELINE: 100.0, PROPOSED: 150.0}, 50.0),
+    Row("terrain", "terrain", "success_rate", {}, {BASELINE: 0.0, PROPOSED: 1.0}, 100.0),
+)
+#: The paper's values, for tables that name them by experiment.
+TABLE2 = {row.key: {"metric": row.metric, **row.paper} for row in ROWS}
+
+
+def latest_comparing_runs(runs_root: Path, given: list[Run] = ()) -> dict[str, Run | None]:
+    """Per Table 2 experiment: the last given run comparing both models, else the
+    latest such run under ``runs_root``, else None."""
+    out: dict[str, Run | None] = {}
+    for name in EXPERIMENTS:
+        chosen = [run for run in given if run.name == name and set(MODELS) <= set(run.models)]
+        if not chosen:
+            stored = (Run.load(d) for d in reversed(_finished(Path(runs_root) / name)))
+            chosen = [next((r for r in stored if set(MODELS) <= set(r.models)), None)]
+        out[name] = chosen[-1]
+    return out
+
+
+def improvement(proposed: float | None, baseline: float | None, metric: str) -> float | None:
+    """Relative gain in percent (in percentage points for a success rate)."""
+    if proposed is None or baseline is None:
+        return None
+    if metric == "success_rate":
+        return 100.0 * (proposed - baseline)
+    return None if baseline == 0 else 100.0 * (proposed - baseline) / baseline
+
+
+def _result(run: Run, model: str, point: dict) -> dict | None:
+    matches = [r for r in run.results(model)
+               if all(r["point"].get(k) == v for k, v in point.items())]
+    return matches[0] if matches else None
+
+
+def _value(run: Run | None, row: Row, model: str) -> tuple[Any, Any, bool]:
+    """(value, resolution, capped) of a row for one model."""
+    if run is None:
+        return None, None, False
+    if row.metric == "success_rate":
+        trials = all_trials(run, model)
+        if not trials:
+            return None, None, False
+        return float(np.mean([t["succeeded"] for t in trials])), None, False
+    result = _result(run, model, row.point)
+    if result is None:
+        return None, None, False
+    return (result.get(row.metric), result.get(f"{row.metric}_resolution"),
+            bool(result.get(f"{row.metric}_capped")))
+
+
+def table2(runs: dict[str, Run | None]) -> pd.DataFrame:
+    """Table 2, ours beside the paper's (numbers; NaN where not run)."""
+    records = []
+    for row in ROWS:
+        run = runs.get(row.experiment)
+        ours = {m: _value(run, row, m) for m in MODELS}
+        records.append({
+            "row": row.key, "metric": row.metric,
+            "lipm": ours[BASELINE][0], "three_mass": ours[PROPOSED][0],
+            "improvement_pct": improvement(ours[PROPOSED][0], ours[BASELINE][0], row.metric),
+            "resolution": ours[PROPOSED][1] if ours[PROPOSED][1] is not None else ours[BASELINE][1],
+            "capped": ", ".join(m for m in MODELS if ours[m][2]) or None,
+            "paper_lipm": row.paper[BASELINE], "paper_three_mass": row.paper[PROPOSED],
+            "paper_improvement_pct": row.paper_improvement_pct,
+            "run": str(run.directory) if run else None})
+    numbers = ("lipm", "three_mass", "improvement_pct", "resolution", "paper_lipm",
+               "paper_three_mass", "paper_improvement_pct")
+    return pd.DataFrame(records).astype({c: float for c in numbers})
+
+
+# --- per-trial data --------------------------------------------------------------------
+
+def all_trials(run: Run, model: str) -> list[dict]:
+    """Every trial the run used for ``model`` (each once), with its manifest entry:
+    ``metrics`` merged with ``point``, ``value`` (the searched value) and ``path``."""
+    seen, out = set(), []
+    for entry in run.manifest:
+        if entry["model"] != model or entry["path"] in seen:
+            continue
+        seen.add(entry["path"])
+        metrics = run.root / entry["path"] / "metrics.json"
+        if metrics.is_file():
+            out.append({**json.loads(metrics.read_text()), "point": entry["point"],
+                        "value": entry["value"], "path": entry["path"],
+                        "search": entry["search"]})
+    return out
+
+
+def zmp_table(runs: dict[str, Run | None]) -> pd.DataFrame:
+    """Per scenario and controller: mean RMS ZMP errors [mm] over every trial it ran.
+
+    ``prediction``: the controller's model's ZMP for this instant, predicted one
+    cycle earlier, against the ankle sensors' ZMP. ``eq4 (three-mass)`` and
+    ``cart-table (LIPM)``: on the same trials' true motion, each model's ZMP
+    equation against the sensors (so both equations are judged on one motion).
+    """
+    rows = []
+    for name, run in runs.items():
+        if run is None:
+            continue
+        for model in MODELS:
+            trials = [t for t in all_trials(run, model) if "zmp_prediction_rms_error_m" in t]
+            if not trials:
+                continue
+
+            def mean_mm(key: str, trials: list[dict] = trials) -> float:
+                return 1e3 * float(np.mean([t[key] for t in trials]))
+
+            rows.append({"scenario": name, "controller": model, "trials": len(trials),
+                         "prediction_mm": mean_mm("zmp_prediction_rms_error_m"),
+                         "eq4_three_mass_mm": mean_mm("zmp_model_rms_error_three_mass_m"),
+                         "cart_table_lipm_mm": mean_mm("zmp_model_rms_error_lipm_m")})
+    return pd.DataFrame(rows, columns=["scenario", "controller", "trials", "prediction_mm",
+                                       "eq4_three_mass_mm", "cart_table_lipm_mm"])
+
+
+def push_phase_table(run: Run | None) -> pd.DataFrame | None:
+    """Largest withstood push [N] per direction and gait phase, per model."""
+    if run is None:
+        return None
+    names = {("x", "max_force_positive_n"): "forward (+x)",
+             ("x", "max_force_negative_n"): "backward (-x)",
+             ("y", "max_force_positive_n"): "left (+y)",
+             ("y", "max_force_negative_n"): "right (-y)"}
+    rows = []
+    for result in run.results(BASELINE):
+        point = result["point"]
+        for (axis, metric), label in names.items():
+            if point.get("scenario.push.direction") != axis or metric not in result:
+                continue
+            other = _result(run, PROPOSED, point) or {}
+            values = {m: r.get(metric) for m, r in ((BASELINE, result), (PROPOSED, other))}
+            rows.append({"direction": label, "phase": point.get("scenario.push.phase"),
+                         "lipm_n": _magnitude(values[BASELINE]),
+                         "three_mass_n": _magnitude(values[PROPOSED]),
+                         "improvement_pct": improvement(_magnitude(values[PROPOSED]),
+                                                        _magnitude(values[BASELINE]), metric),
+                         "resolution_n": result.get(f"{metric}_resolution")})
+    return pd.DataFrame(rows) if rows else None
+
+
+def _magnitude(value: float | None) -> float | None:
+    return None if value is None else abs(value)
+
+
+def terrain_table(run: Run | None) -> pd.DataFrame | None:
+    """Success rate and mean distance covered before a fall, per tile size and model."""
+    if run is None:
+        return None
+    rows = []
+    for aggregate in run.metrics.get("aggregates", []):
+        rows.append({"tile_m": aggregate["point"].get("scenario.terrain.tile_m"),
+                     "controller": aggregate["model"], "trials": aggregate["trials"],
+                     "success_rate": aggregate["success_rate"],
+                     "distance_before_fall_m": aggregate.get("distance_before_fall_m_mean")})
+    return pd.DataFrame(rows).sort_values(["tile_m", "controller"]) if rows else None
+
+
+# --- figures ---------------------------------------------------------------------------
+
+def _robot(run: Run, path: str) -> pd.DataFrame | None:
+    """A humanoid trial's /robot messages (None without a log or without the topic)."""
+    log = run.root / path / "log.mcap"
+    robot = read_log(log, "/robot") if log.is_file() else None
+    return robot if robot is not None and len(robot) else None
+
+
+def _largest_success(run: Run, model: str, point: dict) -> dict | None:
+    trials = [t for t in all_trials(run, model) if t["succeeded"] and t["value"] is not None
+              and all(t["point"].get(k) == v for k, v in point.items())]
+    return max(trials, key=lambda t: abs(t["value"])) if trials else None
+
+
+def plane_paths(run: Run, point: dict) -> tuple[dict[str, plots.PlanePath], str]:
+    """Each model's largest successful trial of a search: true feet and COM (world)."""
+    paths, labels = {}, []
+    for model in MODELS:
+        trial = _largest_success(run, model, point)
+        robot = None if trial is None else _robot(run, trial["path"])
+        if robot is None:
+            continue
+        com = np.array(robot["true_com"].tolist())[:, :2]
+        soles = np.array(robot["sole_positions"].tolist())  # (n, 2, 3) world
+        label = f"{model} at {trial['value']:g}"
+        paths[label] = plots.PlanePath(com, footprints(soles))
+        labels.append(f"{model} `{trial['path']}`")
+    return paths, "; ".join(labels)
+
+
+def footprints(soles: np.ndarray, height_m: float = 0.003, still_m: float = 0.002
+               ) -> np.ndarray:
+    """Where each foot stood: mean sole position of every run of samples with that
+    foot down and still; shape (k, 3): x, y [m] and the side (0 left, 1 right)."""
+    out = []
+    for side in (0, 1):
+        p = soles[:, side]
+        ground = np.minimum.accumulate(p[::-1, 2])[::-1]  # the lowest it gets after
+        speed = np.r_[np.inf, np.linalg.norm(np.diff(p[:, :2], axis=0), axis=1)]
+        down = (p[:, 2] - ground < height_m) & (speed < still_m)
+        edges = np.flatnonzero(np.diff(np.r_[0, down.astype(int), 0]))
+        for start, end in zip(edges[::2], edges[1::2], strict=True):
+            out.append([*p[start:end, :2].mean(axis=0), side])
+    return np.array(out).reshape(-1, 3)
+
+
+def figure_blocks(runs: dict[str, Run | None], figures: Path) -> list[Block]:
+    """The figures of Sect. 7.2 from the runs there are."""
+    blocks: list[Block] = []
+    disk = runs.get("disk")
+    if disk is not None:
+        paths, used = plane_paths(disk, {})
+        if paths:
+            first = disk.root / disk.manifest[0]["path"]
+            s = json.loads((first / "trial.json").read_text())["scenario"]
+            setup = read_log(first / "log.mcap", "/robot/setup")
+            feet = np.array(setup["footsteps"].iloc[0], dtype=float)[:2, :2]
+            center = feet.mean(axis=0) + np.array([0.0, s["center_distance_m"]])
+            circles = [plots.Circle2D(center, s["disk_radius_m"], "disk", True),
+                       plots.Circle2D(center, s["keep_distance_m"], "2 m from the centre", False)]
+            blocks.append(("figure", plots.plot_paths(paths, figures / "disk.png", circles),
+                           "Walking around the disk: true footprints and COM of each model's "
+                           f"largest successful step length (cf. Fig. 10b); {used}"))
+    omni = runs.get("omni")
+    if omni is not None:
+        paths, used = plane_paths(omni, {"scenario.part": "all"})
+        if paths:
+            blocks.append(("figure", plots.plot_paths(paths, figures / "omni.png"),
+                           "Omnidirectional schedule: true footprints and COM at each model's "
+                           f"largest successful scale factor (cf. Fig. 11b); {used}"))
+    push = runs.get("push")
+    if push is not None:
+        curves, windows = [], []
+        for model in MODELS:
+            trials = all_trials(push, model)
+            robot = _robot(push, trials[0]["path"]) if trials else None
+            if robot is None:
+                continue
+            force = np.array(robot["push_force"].tolist())
+            t = robot["log_time_s"].to_numpy(dtype=float)
+            curves.append(plots.PushCurve(model, trials[0].get("max_withstood_force_n") or 0.0,
+                                          bool(trials[0]["fell"]), t,
+                                          np.array(robot["true_com_velocity"].tolist())[:, 0]))
+            found = push_windows(t, force[:, 0])
+            windows = found if len(found) > len(windows) else windows  # the longest trial's
+        if curves:
+            blocks.append(("figure", plots.plot_push_ramp(curves, windows, figures / "push.png"),
+                           "Push ramp: COM velocity along x, pushes shaded with their force "
+                           "(cf. Fig. 12b); the legend gives each model's largest withstood push"))
+    terrain = runs.get("terrain")
+    if terrain is not None:
+        heights: dict[float, dict[str, plots.HeightCurve]] = {}
+        for model in MODELS:
+            for trial in all_trials(terrain, model):
+                point = trial["point"]
+                tile = point.get("scenario.terrain.tile_m")
+                if point.get("seed", 0) != 0 or model in heights.get(tile, {}):
+                    continue
+                robot = _robot(terrain, trial["path"])
+                if robot is not None:
+                    com = np.array(robot["true_com"].tolist())
+                    heights.setdefault(tile, {})[model] = plots.HeightCurve(
+                        com[:, 0], com[:, 2], bool(trial["fell"]))
+        if heights:
+            blocks.append(("figure", plots.plot_heights(heights, figures / "terrain.png"),
+                           "Uneven terrain, seed 0: COM height against distance for each tile "
+                           "size, fall marked by a cross (cf. Fig. 13b)"))
+    return blocks
+
+
+def push_windows(t: np.ndarray, force: np.ndarray) -> list[tuple[float, float, float]]:
+    """(start [s], end [s], force [N]) of each push in a sampled force signal."""
+    on = np.abs(force) > 1e-9
+    edges = np.flatnonzero(np.diff(np.r_[0, on.astype(int), 0]))
+    return [(float(t[a]), float(t[min(b, len(t) - 1)]), float(np.abs(force[a:b]).max()))
+            for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
+# --- the report ------------------------------------------------------------------------
+
+def _shown(table: pd.DataFrame, index: str) -> pd.DataFrame:
+    return table.set_index(index).map(fmt)
+
+
+def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
+    """Write ``out/report.md``, ``report.html``, ``table2.csv``, ``figures/``."""
+    out = Path(out)
+    for stale in (out / "figures").glob("*.png"):
+        stale.unlink()
+    table = table2(runs)
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out / "table2.csv", index=False)
+    blocks: list[Block] = [
+        ("h1", "Table 2: humanoid results, LIPM vs three-mass"),
+        ("p", "The paper's Table 2 (Sect. 7.2, COMAN) beside ours. improvement = "
+              "(three_mass - lipm) / lipm in percent; for a success rate the difference in "
+              "percentage points (the paper's 100 for failed to success). resolution: the "
+              "search's final bracket; capped: the search's upper end succeeded, so the true "
+              "limit is higher. The paper gives the last omnidirectional segment's gain "
+              "(13 %), not its factors. — where undefined or not run."),
+        ("table", _shown(table.drop(columns="run"), "row")),
+        *_verdict(table)]
+    phases = push_phase_table(runs.get("push_phases"))
+    if phases is not None:
+        blocks += [("h2", "Pushes per direction and gait phase"),
+                   ("p", "The largest single 100 ms push at the waist withstood while walking "
+                         "in place, by bisection (experiments/push_phases.toml); the ramp "
+                         "above pushes forward at the start of a single support."),
+                   ("table", phases.map(fmt).set_index("direction"))]
+    terrain = terrain_table(runs.get("terrain"))
+    if terrain is not None:
+        blocks += [("h2", "Terrain per tile size"),
+                   ("table", terrain.map(fmt).set_index("tile_m"))]
+    zmp = zmp_table(runs)
+    if len(zmp):
+        blocks += [("h2", "ZMP prediction against the ankle force/torque sensors"),
+                   ("p", "The paper's underlying claim, tested directly: RMS error [mm], "
+                         "mean over every trial each controller ran. prediction: the "
+                         "controller's model's ZMP for an instant, predicted one cycle "
+                         "before, against the sensors' ZMP then. eq4 and cart_table: on the "
+                         "same trials' true motion, the three-mass ZMP (eq. (4), legs and "
+                         "torso) and the one-mass cart-table ZMP (whole-body COM) against the "
+                         "sensors: one motion, two equations."),
+                   ("table", zmp.map(fmt).set_index("scenario"))]
+    figures = figure_blocks(runs, out / "figures")
+    if figures:
+        blocks += [("h2", "Figures"), *figures]
+    missing = [name for name in EXPERIMENTS if runs.get(name) is None]
+    if missing:
+        blocks += [("h2", "Missing experiments"),
+                   ("p", "No run comparing both models yet for: "
+                         + ", ".join(f"`{name}`" for name in missing) + ". Run them with:"),
+                   ("pre", table2_command(missing))]
+    used = [f"{name}: `{run.directory}`" for name, run in runs.items() if run is not None]
+    if used:
+        blocks += [("h2", "Runs"), ("p", "; ".join(used) + ".")]
+    return _write(blocks, out)
+
+
+def _verdict(table: pd.DataFrame) -> list[Block]:
+    """Where the three-mass model beats the baseline, and where it does not."""
+    rows = table.dropna(subset=["lipm", "three_mass"])
+    if not len(rows):
+        return []
+    better = [r.row for r in rows.itertuples() if r.three_mass > r.lipm]
+    worse = [r.row for r in rows.itertuples() if r.three_mass < r.lipm]
+    equal = [r.row for r in rows.itertuples() if math.isclose(r.three_mass, r.lipm)]
+    parts = [f"three-mass better: {', '.join(better) or 'none'}",
+             f"LIPM better: {', '.join(worse) or 'none'}"]
+    if equal:
+        parts.append(f"equal: {', '.join(equal)}")
+    return [("p", "On our robot: " + "; ".join(parts) + ". The README discusses why.")]
+
+
+def table2_command(names: list[str] | tuple[str, ...] = EXPERIMENTS) -> str:
+    """The one command that runs Table 2's experiments (both models, both cores)."""
+    return shlex.join(["tmh", "run", *(f"experiments/{name}.toml" for name in names)])
