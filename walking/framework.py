@@ -210,6 +210,7 @@ class WalkingFramework:
         """
         self.model, self.plan, self.settings = model, plan, settings
         dt = settings.control_dt
+        plan.cache_on_grid(dt)  # the horizon is sampled on the control grid every cycle
         self.command = MassJerkCommand(model, plan, dt) if command is None else command
         self.mpc = WalkingMpc(model, dt, settings.mpc)
         self.state_machine = WalkingStateMachine(plan.timings, plan.n_steps)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from walking.exceptions import ModelDefinitionError
+from walking.exceptions import ModelDefinitionError, check_positive
 from walking.planning.footsteps import Footstep, Side
 from walking.planning.hip_reference import lipm_hip_segment
 from walking.planning.support import convex_hull, distance_outside, foot_corners, inner_box
@@ -149,6 +149,15 @@ class GaitPlan:
         self._t_start = t_start
         self.phases = self._lay_out(t_start)
         self._starts = np.array([p.t_start for p in self.phases])
+        self._grid: float | None = None
+        self._cache: GaitSample | None = None
+
+    def cache_on_grid(self, dt: float) -> None:
+        """Remember samples at multiples of ``dt`` [s] (the control period): a
+        controller samples its horizon on that grid every cycle, so each grid
+        time is computed once. Other times are computed as before."""
+        check_positive(dt=dt)
+        self._grid, self._cache = float(dt), None
 
     def replace_footsteps(self, first: int, footsteps: list[Footstep]) -> None:
         """Replan: ``footsteps`` replace the plan's from index ``first`` on.
@@ -172,6 +181,7 @@ class GaitPlan:
         self.footsteps = new
         self.phases = self._lay_out(self._t_start)
         self._starts = np.array([p.t_start for p in self.phases])
+        self._cache = None
 
     @property
     def phase_starts(self) -> np.ndarray:
@@ -285,6 +295,26 @@ class GaitPlan:
             times: Sample times, of shape (N,) [s].
         """
         times = np.asarray(times, dtype=float)
+        if self._grid is not None and times.size:
+            k = np.rint(times / self._grid)
+            if k.min() >= 0 and np.allclose(k * self._grid, times, rtol=0.0, atol=1e-9):
+                return self._on_grid(k.astype(int))
+        return self._sample(times)
+
+    def _on_grid(self, k: np.ndarray) -> GaitSample:
+        """Samples at grid indices ``k`` (N,), from the cache (grown as needed)."""
+        have = 0 if self._cache is None else self._cache.times.size
+        need = int(k.max()) + 1
+        if need > have:
+            grown = self._sample(self._grid * np.arange(have, max(need, 2 * have, 256)))
+            self._cache = grown if self._cache is None else GaitSample(**{
+                f: np.concatenate([getattr(self._cache, f), getattr(grown, f)])
+                for f in GaitSample.__dataclass_fields__})
+        return GaitSample(**{f: getattr(self._cache, f)[k]
+                             for f in GaitSample.__dataclass_fields__})
+
+    def _sample(self, times: np.ndarray) -> GaitSample:
+        """:meth:`sample` computed from the phases."""
         N = times.size
         out = {name: np.zeros(shape) for name, shape in (
             ("state", N), ("step", N), ("stance_side", N), ("zmp", (N, 2)),

@@ -177,3 +177,21 @@ def test_replacing_footsteps_keeps_the_phases_before_them():
     assert [key(p) for p in plan.phases[:len(kept)]] == kept
     with pytest.raises(ModelDefinitionError):
         plan.replace_footsteps(1, longer[1:])
+
+
+def test_samples_on_the_control_grid_equal_computed_ones():
+    timings, foot = PhaseTimings(1.0, 0.6, 0.4), FootGeometry(0.2, 0.1, 0.9, 0.05)
+    cached = GaitPlan(plan_straight_footsteps(6, 0.1, 0.1), timings, foot, 0.8, t_start=0.5)
+    cached.cache_on_grid(0.02)
+    plain = GaitPlan(plan_straight_footsteps(6, 0.1, 0.1), timings, foot, 0.8, t_start=0.5)
+    for start in (0.0, 1.3, 4.02, 11.0):  # on the grid, growing the cache past the end
+        times = start + 0.02 * np.arange(81)
+        a, b = cached.sample(times), plain.sample(times)
+        for name in a.__dataclass_fields__:
+            assert np.allclose(getattr(a, name), getattr(b, name), atol=1e-12), name
+    off = cached.sample(np.array([1.301]))  # off the grid: computed
+    assert np.allclose(off.hip, plain.sample(np.array([1.301])).hip)
+    cached.replace_footsteps(4, plan_straight_footsteps(8, 0.1, 0.1)[4:])  # the cache resets
+    times = 0.02 * np.arange(900)
+    longer = GaitPlan(plan_straight_footsteps(8, 0.1, 0.1), timings, foot, 0.8, t_start=0.5)
+    assert np.allclose(cached.sample(times).feet, longer.sample(times).feet)
