@@ -181,3 +181,27 @@ def test_a_humanoid_ramp_logs_every_push_and_measures_it(tmp_path):
                      (start + 0.1, "push end")]
     assert [text for _, text in events] == [text for _, text in expected]
     assert [t for t, _ in events] == pytest.approx([t for t, _ in expected])
+
+
+def test_the_disk_and_the_tiles_are_in_the_scene_and_the_replanned_feet_logged(tmp_path):
+    disk, _ = load_experiment(ROOT / "experiments" / "disk.toml", [
+        "search=[]", "scenario.disk_radius_m=0.3", "scenario.center_distance_m=0.7",
+        "scenario.keep_distance_m=0.8", "scenario.step_length_m=0.2",
+        "scenario.max_turn_rad=0.5", "scenario.settle_s=0.2", 'compare=["three_mass"]'])
+    run_trial(disk, tmp_path / "disk")
+    topics = _messages(tmp_path / "disk" / "log.mcap")
+    entities = {e["id"]: e for _, _, m in topics["/scene"][:1] for e in m["entities"]}
+    (cylinder,) = entities["disk"]["cylinders"]
+    assert cylinder["size"]["x"] == pytest.approx(0.6)
+    replans = topics["/robot/footsteps"]
+    assert len(replans) > 5 and all(m["first_replaced"] > 2 for _, _, m in replans)
+    terrain, _ = load_experiment(ROOT / "experiments" / "terrain.toml", [
+        "sweep={}", "scenario.n_steps=7", "scenario.terrain.size_m=0.4",
+        "scenario.terrain.tile_m=0.2", "scenario.settle_s=0.2", "recording.enabled=true"])
+    field = build_setup(terrain).terrain
+    run_trial(terrain, tmp_path / "terrain")
+    topics = _messages(tmp_path / "terrain" / "log.mcap")
+    entities = {e["id"]: e for _, _, m in topics["/scene"][:1] for e in m["entities"]}
+    cubes = entities["terrain"]["cubes"]
+    assert len(cubes) == int((field.heights >= 1e-4).sum()) == 4
+    assert max(c["size"]["z"] for c in cubes) == pytest.approx(field.heights.max())
