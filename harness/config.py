@@ -143,6 +143,10 @@ class HumanoidConfig(Strict):
     # Measure the masses and ZMP from true poses in the world frame instead of the
     # sensors in the plan frame (a diagnostic; the log records it).
     ground_truth_state: bool = False
+    # Adapt the waist and ankle heights to the ground the feet meet, from the ankle
+    # F/T sensors and the encoders (blind: early/late touchdown, the feet's ground
+    # heights carried into the targets; walking.humanoid.terrain).
+    terrain_adaptation: bool = True
 
 
 def _plant_kind(value: Any) -> str:

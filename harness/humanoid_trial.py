@@ -74,6 +74,7 @@ from walking.humanoid.command import WaistFeetCommand
 from walking.humanoid.frames import Measurement, PlanFrame, measure, yaw_of
 from walking.humanoid.geometry import BodyGeometry, MassMap, rotate
 from walking.humanoid.ik import joint_targets, roll_pitch
+from walking.humanoid.terrain import TerrainAdaptation
 from walking.models import GRAVITY, LipmModel, ThreeMassModel
 from walking.planning.circuit import Circuit, PlanToWorld
 from walking.planning.footsteps import Footstep
@@ -569,6 +570,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                                  command=command,
                                  initial_measurement=sensing.measure(obs).measured)
     statics = StaticTorques(setup.model) if exp.plant.gravity_compensation else None
+    adaptation = TerrainAdaptation(plan) if exp.plant.terrain_adaptation else None
     comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
     zmp_row = setup.controller.output_names.index("zmp")
     physical = [1] if setup.controller.leg_indices is None else None
@@ -596,6 +598,8 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                     reason, fell_at = f"MPC failed: {error}", t
                     log.event(t, f"fall: {reason}", "error")
                     break
+                if adaptation is not None:  # the feet's ground, from the ankle F/T
+                    targets = adaptation.adapt(targets, -obs.ankle_forces[:, 2], m.ankles[:, 2])
                 roll, pitch = roll_pitch(m.waist_rotation)
                 gain = exp.plant.tilt_gain
                 tilt = (-gain * roll, -gain * pitch)

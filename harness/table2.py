@@ -207,6 +207,36 @@ def push_phase_table(run: Run | None) -> pd.DataFrame | None:
     return pd.DataFrame(rows) if rows else None
 
 
+def failure_table(runs: dict[str, Run | None]) -> pd.DataFrame | None:
+    """Per searched row and model, the first trial beyond the limit: how it failed.
+
+    The smallest failing probe of each search, with what went first: the fall's
+    reason and time, cycles where the IK clipped a joint (a target out of reach),
+    the largest joint torque (the actuators saturate at 50 N m), the largest ZMP
+    excursion outside the support polygon, and for the disk how far from its start
+    the robot ended.
+    """
+    rows = []
+    for row in ROWS:
+        run = runs.get(row.experiment)
+        if run is None or row.metric == "success_rate" or not run.resolved.get("search"):
+            continue
+        for model in MODELS:
+            failed = [t for t in all_trials(run, model) if not t["succeeded"]
+                      and t["value"] is not None
+                      and all(t["point"].get(k) == v for k, v in row.point.items())]
+            if not failed:
+                continue
+            t = min(failed, key=lambda t: abs(t["value"]))
+            rows.append({"row": row.key, "controller": model, "value": t["value"],
+                         "fall_reason": t["fall_reason"] or "no fall",
+                         "stopped_s": t["duration_s"], "ik_clipped_cycles": t["ik_clipped_cycles"],
+                         "peak_torque_nm": t["peak_joint_torque_nm"],
+                         "zmp_outside_max_m": t["zmp_max_violation_m"],
+                         "loop_closure_error_m": t.get("loop_closure_error_m")})
+    return pd.DataFrame(rows) if rows else None
+
+
 def _magnitude(value: float | None) -> float | None:
     return None if value is None else abs(value)
 
@@ -374,6 +404,14 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
                          "in place, by bisection (experiments/push_phases.toml); the ramp "
                          "above pushes forward at the start of a single support."),
                    ("table", phases.map(fmt).set_index("direction"))]
+    failures = failure_table(runs)
+    if failures is not None:
+        blocks += [("h2", "How the searches' first failures failed"),
+                   ("p", "For each search, the smallest value that failed: fall reason "
+                         "(waist_low: the waist sank below 60 % of its height; tilt), when, "
+                         "IK clipping (a target out of the legs' reach), the largest joint "
+                         "torque (limit 50 N m) and ZMP excursion."),
+                   ("table", failures.map(fmt).set_index("row"))]
     terrain = terrain_table(runs.get("terrain"))
     if terrain is not None:
         blocks += [("h2", "Terrain per tile size"),
