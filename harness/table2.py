@@ -230,8 +230,9 @@ def failure_table(runs: dict[str, Run | None]) -> pd.DataFrame | None:
             t = min(failed, key=lambda t: abs(t["value"]))
             rows.append({"row": row.key, "controller": model, "value": t["value"],
                          "fall_reason": t["fall_reason"] or "no fall",
-                         "stopped_s": t["duration_s"], "ik_clipped_cycles": t["ik_clipped_cycles"],
-                         "peak_torque_nm": t["peak_joint_torque_nm"],
+                         "stopped_s": t["duration_s"],
+                         "ik_clipped_cycles": t.get("ik_clipped_cycles"),
+                         "peak_torque_nm": t.get("peak_joint_torque_nm"),
                          "zmp_outside_max_m": t["zmp_max_violation_m"],
                          "loop_closure_error_m": t.get("loop_closure_error_m")})
     return pd.DataFrame(rows) if rows else None
