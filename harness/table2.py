@@ -397,7 +397,7 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
               "limit is higher. The paper gives the last omnidirectional segment's gain "
               "(13 %), not its factors. — where undefined or not run."),
         ("table", _shown(table.drop(columns="run"), "row")),
-        *_verdict(table)]
+        *_verdict(table), *_push_detail(runs.get("push"))]
     phases = push_phase_table(runs.get("push_phases"))
     if phases is not None:
         blocks += [("h2", "Pushes per direction and gait phase"),
@@ -441,6 +441,21 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
     if used:
         blocks += [("h2", "Runs"), ("p", "; ".join(used) + ".")]
     return _write(blocks, out)
+
+
+def _push_detail(run: Run | None) -> list[Block]:
+    """The ramp's largest withstood push as impulse and velocity change, per model."""
+    if run is None:
+        return []
+    parts = []
+    for model in MODELS:
+        r = _result(run, model, {}) or {}
+        if r.get("max_withstood_force_n") is not None:
+            parts.append(f"{model} {fmt(r['max_withstood_force_n'])} N = "
+                         f"{fmt(r.get('max_withstood_impulse_ns'))} N s = "
+                         f"{fmt(r.get('max_withstood_velocity_change_mps'))} m/s "
+                         f"(fell after {fmt(r.get('fall_push_force_n'))} N)")
+    return [("p", "Push ramp, largest withstood push: " + "; ".join(parts) + ".")] if parts else []
 
 
 def _verdict(table: pd.DataFrame) -> list[Block]:

@@ -26,12 +26,14 @@ def test_a_sweep_with_compare_runs_every_model_at_every_point(tmp_path):
         'sweep={"scenario.step_length_m" = [0.1, 0.2]}', 'compare=["three_mass", "lipm"]'])
     pairs = {(r["model"], r["point"]["scenario.step_length_m"]) for r in metrics["results"]}
     assert pairs == {(m, s) for m in ("three_mass", "lipm") for s in (0.1, 0.2)}
-    manifest = [json.loads(line) for line in (directory / "manifest.jsonl").read_text().splitlines()]
+    manifest = [json.loads(line)
+                for line in (directory / "manifest.jsonl").read_text().splitlines()]
     assert len({entry["trial"] for entry in manifest}) == 4
     trial = json.loads((tmp_path / manifest[0]["path"] / "trial.json").read_text())
     assert trial["model"] == manifest[0]["model"] and trial["sweep"] == {}
     provenance = json.loads((directory / "provenance.json").read_text())
-    assert {"git_sha", "git_dirty", "code_sha256", "version_numpy", "seed", "platform"} <= set(provenance)
+    assert {"git_sha", "git_dirty", "code_sha256", "version_numpy", "seed",
+            "platform"} <= set(provenance)
 
 
 def test_trial_logs_carry_valid_foxglove_topics(tmp_path):
@@ -57,3 +59,26 @@ def test_a_small_sweep_runs_on_a_local_dask_cluster(tmp_path):
     metrics = json.loads((directory / "metrics.json").read_text())
     assert [r["point"]["seed"] for r in metrics["results"]] == [1, 2]
     assert metrics["trials_run"] == 2 and all(r["fell"] is False for r in metrics["results"])
+
+
+def test_several_experiments_share_one_pool_and_keep_their_own_run_directories(tmp_path):
+    from harness.runner import run_experiments
+
+    loaded = []
+    for name, overrides in (("tracking", ["scenario.n_steps=1", "scenario.settle_s=0.1"]),
+                            ("disturbance", ["scenario.n_steps=1", "scenario.settle_s=0.1",
+                                             "scenario.push.start_s=1.0",
+                                             "scenario.push.recovery_s=0.3",
+                                             'search=[{metric = "max_force_positive_n", '
+                                             'key = "scenario.push.force_n", low = 0.0, '
+                                             "high = 40.0, resolution = 20.0}]"])):
+        path = ROOT / "experiments" / f"{name}.toml"
+        loaded.append((*load_experiment(path, overrides), path.read_text()))
+    tracking, disturbance = run_experiments(loaded, tmp_path, jobs=2)
+    assert tracking.parent.name == "tracking" and disturbance.parent.name == "disturbance"
+    t = json.loads((tracking / "metrics.json").read_text())
+    d = json.loads((disturbance / "metrics.json").read_text())
+    assert t["experiment"] == "tracking" and t["trials_run"] == 1
+    assert (d["experiment"] == "disturbance"
+            and d["trials_run"] == len(d["max_force_positive_n_probes"]))
+    assert d["max_force_positive_n"] in (0.0, 20.0, 40.0)  # on the search's grid

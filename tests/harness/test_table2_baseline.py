@@ -37,3 +37,17 @@ def test_the_reduced_table2_agrees_with_the_stored_full_run(reduced_runs):
     assert {c.experiment for c in checks} == set(EXPERIMENTS)
     assert len(searched) >= 6  # step length, scale factor, pushes: both models
     assert [c for c in checks if not c.ok] == []
+
+
+def test_the_table2_report_of_the_reduced_runs_has_its_figures(reduced_runs, tmp_path):
+    from harness.report import Run
+    from harness.table2 import write_table2_report
+
+    runs = {Run.load(d).name: Run.load(d) for d in reduced_runs}
+    report = write_table2_report(runs, tmp_path / "table2").read_text()
+    for figure in ("disk", "push", "terrain"):
+        assert f"figures/{figure}.png" in report
+        assert (tmp_path / "table2" / "figures" / f"{figure}.png").stat().st_size > 10_000
+    assert "## ZMP prediction against the ankle force/torque sensors" in report
+    assert "## Pushes per direction and gait phase" in report
+    assert "Missing experiments" not in report
