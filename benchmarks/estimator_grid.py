@@ -18,7 +18,7 @@ import tempfile
 from pathlib import Path
 
 from harness.config import load_experiment
-from harness.runner import run_experiment
+from harness.runner import run_experiments
 
 ROOT = Path(__file__).resolve().parents[1]
 JERK_STDS = [1e-4, 1e-3, 1e-2, 1e-1, 0.5]
@@ -27,29 +27,45 @@ MODELS = ["three_mass", "lipm"]
 STEPS = [0.0, 0.05, 0.2, 0.8]
 
 
-def metrics(name: str, overrides: list[str], root: Path) -> dict:
+def trial(name: str, overrides: list[str]) -> tuple:
+    """One experiment of the grid: (experiment, config dict, file text)."""
     path = ROOT / "experiments" / f"{name}.toml"
-    exp, _ = load_experiment(path, overrides)
-    return json.loads((run_experiment(exp, path.read_text(), root) / "metrics.json").read_text())
+    exp, data = load_experiment(path, overrides)
+    return exp, data, path.read_text()
 
 
 def main() -> None:
     root = Path(tempfile.mkdtemp(prefix="tmh-grid-"))
-    print("jerk_std measure_zmp | survived (three_mass, lipm) | push +N (three_mass, lipm)")
-    for jerk_std, measure_zmp in itertools.product(JERK_STDS, MEASURE_ZMP):
-        base = [f"estimator.jerk_std={jerk_std}", f"estimator.measure_zmp={str(measure_zmp).lower()}"]
-        survived, pushes = [], []
+    grid = list(itertools.product(JERK_STDS, MEASURE_ZMP))
+    plan: list[tuple[tuple, str, str]] = []  # (setting, model, what) per experiment
+    loaded = []
+    for jerk_std, measure_zmp in grid:
+        base = [f"estimator.jerk_std={jerk_std}",
+                f"estimator.measure_zmp={str(measure_zmp).lower()}"]
         for model in MODELS:
-            ok = 0
             for step in STEPS:
-                ok += not metrics("tracking", base + [f"model={model}", f"scenario.step_length_m={step}"], root)["fell"]
+                walk = base + [f"model={model}", f"scenario.step_length_m={step}"]
+                loaded.append(trial("tracking", walk))
+                plan.append(((jerk_std, measure_zmp), model, "walk"))
                 for seed in range(2):
-                    ok += not metrics("noise", base + [f"model={model}", f"scenario.step_length_m={step}",
-                                                      f"seed={seed}"], root)["fell"]
-            survived.append(ok)
-            pushes.append(metrics("disturbance", base + [f"model={model}"], root).get("max_force_positive_n"))
-        print(f"{jerk_std:8g} {measure_zmp!s:11} | {survived} of {3 * len(STEPS)} each | {pushes}",
-              flush=True)
+                    loaded.append(trial("noise", walk + [f"seed={seed}"]))
+                    plan.append(((jerk_std, measure_zmp), model, "walk"))
+            loaded.append(trial("disturbance", base + [f"model={model}"]))
+            plan.append(((jerk_std, measure_zmp), model, "push"))
+    directories = run_experiments(loaded, root)  # every trial on one pool
+    survived: dict = {}
+    pushes: dict = {}
+    for (setting, model, what), directory in zip(plan, directories, strict=True):
+        metrics = json.loads((directory / "metrics.json").read_text())
+        if what == "walk":
+            survived[setting, model] = survived.get((setting, model), 0) + (not metrics["fell"])
+        else:
+            pushes[setting, model] = metrics.get("max_force_positive_n")
+    print("jerk_std measure_zmp | survived (three_mass, lipm) | push +N (three_mass, lipm)")
+    for setting in grid:
+        jerk_std, measure_zmp = setting
+        print(f"{jerk_std:8g} {measure_zmp!s:11} | {[survived[setting, m] for m in MODELS]} "
+              f"of {3 * len(STEPS)} each | {[pushes[setting, m] for m in MODELS]}")
 
 
 if __name__ == "__main__":
