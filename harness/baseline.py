@@ -89,7 +89,8 @@ def _rule(metric: str, tolerances: dict) -> dict:
     return tolerances.get("default", {"abs": 0.0, "rel": 0.0})
 
 
-def _within(metric: str, expected: Any, value: Any, result: dict, tolerances: dict) -> tuple[bool, str]:
+def _within(metric: str, expected: Any, value: Any, result: dict,
+            tolerances: dict) -> tuple[bool, str]:
     rule = _rule(metric, tolerances)
     if rule.get("rule") == "ignore":
         return True, "ignored"
@@ -116,7 +117,8 @@ def compare_run(run_dir: Path, baseline_dir: Path, subset: bool = False) -> list
     run = stored_results(run_dir)
     path = Path(baseline_dir) / f"{run['experiment']}.json"
     if not path.exists():
-        return [Check(run["experiment"], "-", "-", "(baseline file)", str(path), None, "exists", False)]
+        return [Check(run["experiment"], "-", "-", "(baseline file)", str(path), None, "exists",
+                      False)]
     expected = json.loads(path.read_text())
     tolerances = tomllib.loads((Path(baseline_dir) / "tolerances.toml").read_text())
     found = {(r["model"], json.dumps(r["point"], sort_keys=True)): r for r in run["results"]}
@@ -135,7 +137,8 @@ def compare_run(run_dir: Path, baseline_dir: Path, subset: bool = False) -> list
             if metric in ("model", "point") or metric in _NOT_RESULTS:
                 continue
             got = None if result is None else result.get(metric)
-            ok, tol = (False, "missing") if result is None else _within(metric, value, got, result, tolerances)
+            ok, tol = ((False, "missing") if result is None
+                       else _within(metric, value, got, result, tolerances))
             checks.append(Check(run["experiment"], key[0], key[1], metric, value, got, tol, ok))
     return checks
 
@@ -143,7 +146,8 @@ def compare_run(run_dir: Path, baseline_dir: Path, subset: bool = False) -> list
 def format_checks(checks: list[Check], all_rows: bool = False) -> str:
     """A plain-text table of the checks (failures only unless ``all_rows``)."""
     rows = [c for c in checks if all_rows or (not c.ok and c.tolerance != "ignored")]
-    lines = [f"{'experiment':<12} {'model':<10} {'metric':<34} {'baseline':>14} {'run':>14}  tolerance"]
+    lines = [f"{'experiment':<12} {'model':<10} {'metric':<34} "
+             f"{'baseline':>14} {'run':>14}  tolerance"]
     for c in rows:
         lines.append(f"{c.experiment:<12} {c.model:<10} {c.metric:<34} {_show(c.baseline):>14} "
                      f"{_show(c.value):>14}  {c.tolerance}{'' if c.ok else '  REGRESSION'}")

@@ -44,7 +44,8 @@ def run(
     set_: Annotated[list[str], typer.Option(
         "--set", help="Override a key, e.g. --set model=lipm or --set gait.single_support_s=0.8."
     )] = [],  # noqa: B006  (typer reads the default, never mutates it)
-    jobs: Annotated[int | None, typer.Option(help="Trials at once (default: one per core).")] = None,
+    jobs: Annotated[int | None, typer.Option(
+        help="Trials at once (default: one per core).")] = None,
     executor: Annotated[str, typer.Option(help="local (process pool) or dask.")] = "local",
     address: Annotated[str | None, typer.Option(help="Dask scheduler address.")] = None,
     force: Annotated[bool, typer.Option(help="Re-run trials the store has finished.")] = False,
@@ -189,7 +190,8 @@ def bench(
     what: Annotated[str, typer.Argument(
         help="mpc (QP cost per cycle), recording (its share of a trial) or humanoid "
              "(real-time factor and where the time goes).")] = "mpc",
-    experiment: Annotated[Path, typer.Option(help="Walk to replay.")] = Path("experiments/tracking.toml"),
+    experiment: Annotated[Path, typer.Option(
+        help="Walk to replay.")] = Path("experiments/tracking.toml"),
     solvers: Annotated[list[str], typer.Option("--solver", help="Solvers (default: all).")] = [],  # noqa: B006
 ) -> None:
     """Benchmarks; they print ratios and per-cycle costs (tests never assert timings)."""

@@ -29,7 +29,8 @@ class BisectionResult:
     probes: tuple[tuple[float, bool], ...]
 
 
-def bisection(low: float, high: float, resolution: float) -> Generator[float, bool, BisectionResult]:
+def bisection(low: float, high: float,
+              resolution: float) -> Generator[float, bool, BisectionResult]:
     """Bisect between ``low`` (expected to succeed) and ``high``, assuming monotony.
 
     Every value tried lies on the grid ``low + k * resolution`` (or is ``high``),

@@ -24,7 +24,8 @@ def test_the_suite_reproduces_the_stored_baseline(suite_runs):
     compared = [c for c in checks if c.tolerance != "ignored"]
     assert len(compared) > 40
     assert [c for c in checks if not c.ok] == []
-    result = CliRunner().invoke(app, ["compare", *map(str, suite_runs), "--baseline", str(BASELINE)])
+    result = CliRunner().invoke(
+        app, ["compare", *map(str, suite_runs), "--baseline", str(BASELINE)])
     assert result.exit_code == 0, result.output
 
 
@@ -44,7 +45,8 @@ def test_a_tampered_baseline_fails(suite_runs, tmp_path, metric, change):
         path.write_text(json.dumps(data))
     checks = [c for run in suite_runs for c in compare_run(run, tampered)]
     assert any(c.metric == metric and not c.ok for c in checks)
-    result = CliRunner().invoke(app, ["compare", *map(str, suite_runs), "--baseline", str(tampered)])
+    result = CliRunner().invoke(
+        app, ["compare", *map(str, suite_runs), "--baseline", str(tampered)])
     assert result.exit_code == 1
     assert "REGRESSION" in result.stdout
 

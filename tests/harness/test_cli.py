@@ -22,7 +22,8 @@ def test_run_prints_the_run_directory_last(tmp_path):
     metrics = json.loads((directory / "metrics.json").read_text())
     assert metrics["model"] == "three_mass" and metrics["fell"] is False
     assert "scenario.n_steps=1" in (directory / "experiment.toml").read_text()
-    (entry,) = [json.loads(line) for line in (directory / "manifest.jsonl").read_text().splitlines()]
+    (entry,) = [json.loads(line)
+                for line in (directory / "manifest.jsonl").read_text().splitlines()]
     trial = tmp_path / entry["path"]
     assert json.loads((trial / "trial.json").read_text())["scenario"]["n_steps"] == 1
     assert (directory / "provenance.json").exists() and (directory / "resolved.json").exists()

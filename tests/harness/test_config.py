@@ -37,7 +37,8 @@ def test_experiment_files_exist():
         (MINIMAL + "[controller]\nhorizon = 10\ncontrol_moves = 20\n", "controller",
          "must not exceed"),
         (MINIMAL + "[controller]\nsolver = 'nosuch'\n", "controller", "available"),
-        (MINIMAL + "[plant]\nphysics_dt_s = 0.003\n", "(top level)", "multiple of plant.physics_dt_s"),
+        (MINIMAL + "[plant]\nphysics_dt_s = 0.003\n", "(top level)",
+         "multiple of plant.physics_dt_s"),
         ('name = "t"\nmodel = "cart"\n[scenario]\nkind = "walk"\n', "model", "three_mass"),
         ('name = "t"\n[scenario]\nkind = "fly"\n', "scenario", "walk"),
     ],
@@ -61,7 +62,8 @@ def test_missing_and_malformed_files(tmp_path):
 
 def test_overrides_are_typed_and_validated(tmp_path):
     path = write(tmp_path, MINIMAL)
-    exp, _ = load_experiment(path, ["model=lipm", "gait.single_support_s=0.8", "controller.soft_zmp=false"])
+    exp, _ = load_experiment(
+        path, ["model=lipm", "gait.single_support_s=0.8", "controller.soft_zmp=false"])
     assert exp.model == "lipm"
     assert exp.gait.single_support_s == 0.8
     assert exp.controller.soft_zmp is False

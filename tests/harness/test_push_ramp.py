@@ -68,8 +68,10 @@ def test_push_and_push_ramp_together_are_refused():
 def test_pushes_are_the_whole_ramp_along_its_direction():
     exp = ramp_experiment('scenario.push_ramp={start_s = 2.0, period_s = 1.5, '
                           'max_n = 130.0, direction = "-y"}')
-    assert pushes(exp, gait_plan(exp)) == (Push(2.0, 0.1, (0.0, -80.0)), Push(3.5, 0.1, (0.0, -100.0)),
-                           Push(5.0, 0.1, (0.0, -120.0)), Push(6.5, 0.1, (0.0, -130.0)))
+    assert pushes(exp, gait_plan(exp)) == (Push(2.0, 0.1, (0.0, -80.0)),
+                                           Push(3.5, 0.1, (0.0, -100.0)),
+                                           Push(5.0, 0.1, (0.0, -120.0)),
+                                           Push(6.5, 0.1, (0.0, -130.0)))
 
 
 def test_a_ramp_trial_ends_a_period_after_the_last_push_or_with_the_walk():

@@ -64,7 +64,8 @@ def test_killed_sweep_leaves_readable_logs_and_resumes(tmp_path):
 
     result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
-    metrics = json.loads((Path(result.stdout.strip().splitlines()[-1]) / "metrics.json").read_text())
+    metrics = json.loads(
+        (Path(result.stdout.strip().splitlines()[-1]) / "metrics.json").read_text())
     assert metrics["trials_reused"] >= done
     assert metrics["max_force_positive_n"] is not None
     assert all(s == "done" for s in statuses(store))

@@ -72,7 +72,8 @@ class KalmanEstimator:
         """Correct both planes with measured outputs (2, p); returns (2, n)."""
         y = np.asarray(y, dtype=float)
         if y.shape != (2, self._C.shape[0]) or not np.all(np.isfinite(y)):
-            raise StateError(f"measurements must be finite of shape (2, {self._C.shape[0]}), got {y.shape}")
+            raise StateError(f"measurements must be finite of shape (2, {self._C.shape[0]}), "
+                             f"got {y.shape}")
         self.state = self.state + (y - self.state @ self._C.T) @ self.gain.T
         return self.state
 

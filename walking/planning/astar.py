@@ -82,7 +82,8 @@ def plan_path(grid: OccupancyGrid, start_xy: np.ndarray, goal_xy: np.ndarray) ->
                 parent[neighbour] = cell
                 heapq.heappush(open_list, (new_cost + heuristic(neighbour), next(tie), neighbour))
     else:
-        raise NoPathFound(f"goal {goal_point} is unreachable from start {start_point}: no free 8-connected path")
+        raise NoPathFound(f"goal {goal_point} is unreachable from start {start_point}: "
+                          "no free 8-connected path")
 
     cells = [goal]
     while cells[-1] != start:
@@ -90,7 +91,8 @@ def plan_path(grid: OccupancyGrid, start_xy: np.ndarray, goal_xy: np.ndarray) ->
     cells.reverse()
     inner = [grid.center_of(*cell) for cell in cells[1:-1]]
     waypoints = np.array([start_point, *inner, goal_point])
-    return PathResult(waypoints=waypoints, cells=cells, cost=cost_to[goal], expanded=frozenset(expanded))
+    return PathResult(waypoints=waypoints, cells=cells, cost=cost_to[goal],
+                      expanded=frozenset(expanded))
 
 
 def _endpoint(grid: OccupancyGrid, xy: np.ndarray, name: str) -> tuple[tuple[float, float], Cell]:

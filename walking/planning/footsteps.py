@@ -95,7 +95,8 @@ def plan_footsteps_along_path(
     yaws = np.arctan2(ahead[:, 1] - behind[:, 1], ahead[:, 0] - behind[:, 0])
 
     side = first_swing
-    footsteps = [_foot(samples[0], yaws[0], side.other, half_width), _foot(samples[0], yaws[0], side, half_width)]
+    footsteps = [_foot(samples[0], yaws[0], side.other, half_width),
+                 _foot(samples[0], yaws[0], side, half_width)]
     for k in range(1, n_steps + 1):
         footsteps.append(_foot(samples[k], yaws[k], side, half_width))
         side = side.other
@@ -134,7 +135,8 @@ def plan_straight_footsteps(
     """
     check_positive(half_width=half_width)
     if n_steps < 0 or step_length < 0:
-        raise ModelDefinitionError(f"n_steps and step_length must be >= 0, got {n_steps}, {step_length}")
+        raise ModelDefinitionError(f"n_steps and step_length must be >= 0, got {n_steps}, "
+                                   f"{step_length}")
     heading = np.array([math.cos(yaw), math.sin(yaw)])
     start = np.asarray(start_xy, dtype=float)
     side = first_swing
@@ -200,9 +202,11 @@ def step_from_command(support: Footstep, command: np.ndarray, half_width: float)
     side = support.side.other
     lateral = y + 2 * half_width * side.value
     if lateral * side.value <= 0:
-        raise ModelDefinitionError(f"lateral command {y} m makes the {side.name} foot cross the support foot")
+        raise ModelDefinitionError(f"lateral command {y} m makes the {side.name} foot cross "
+                                   "the support foot")
     c, s = math.cos(support.yaw), math.sin(support.yaw)
-    return Footstep(support.x + c * x - s * lateral, support.y + s * x + c * lateral, support.yaw + alpha, side)
+    return Footstep(support.x + c * x - s * lateral, support.y + s * x + c * lateral,
+                    support.yaw + alpha, side)
 
 
 def plan_footsteps_from_commands(
@@ -273,7 +277,8 @@ def commands_from_schedule(
     check_positive(step_time=step_time)
     t0, u = np.asarray(starts, dtype=float), np.asarray(commands, dtype=float)
     if u.shape != (t0.size, 3) or t0.size == 0:
-        raise ModelDefinitionError(f"need starts (m,) and commands (m, 3), got {t0.shape}, {u.shape}")
+        raise ModelDefinitionError(f"need starts (m,) and commands (m, 3), got {t0.shape}, "
+                                   f"{u.shape}")
     if np.any(np.diff(t0) <= 0):
         raise ModelDefinitionError(f"segment starts must increase, got {t0.tolist()}")
     n = int(math.floor(duration / step_time + 1e-9))

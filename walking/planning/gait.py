@@ -220,7 +220,8 @@ class GaitPlan:
             return box
         low, high = 0.0, 1.0
         for _ in range(30):  # bisection on the scale, to ~1e-9 of the box
-            low, high = ((low + high) / 2, high) if inside((low + high) / 2) else (low, (low + high) / 2)
+            low, high = (((low + high) / 2, high) if inside((low + high) / 2)
+                         else (low, (low + high) / 2))
         return np.array([center - low * half, center + low * half])
 
     def _lay_out(self, t_start: float) -> list[Phase]:

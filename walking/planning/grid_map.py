@@ -92,7 +92,8 @@ class OccupancyGrid:
             raise ModelDefinitionError(f"box size must be non-negative, got {size}")
         half = 0.5 * self.inflation * size
         tol = _TOL * self.cell_size
-        overlap = np.all((center - half < self._hi - tol) & (center + half > self._lo + tol), axis=-1)
+        overlap = np.all((center - half < self._hi - tol) & (center + half > self._lo + tol),
+                         axis=-1)
         self._occupied |= overlap
 
     def add_disk(self, center_xy: np.ndarray, radius: float) -> None:
@@ -161,7 +162,8 @@ class OccupancyGrid:
         """Whether cell ``(i, j)`` exists and is not occupied."""
         return self.in_bounds(i, j) and not self._occupied[i, j]
 
-    def footprint_overlaps(self, center_xy: np.ndarray, yaw: float, length: float, width: float) -> bool:
+    def footprint_overlaps(self, center_xy: np.ndarray, yaw: float, length: float,
+                           width: float) -> bool:
         """Whether a rotated rectangle (e.g. a foot) overlaps an occupied cell.
 
         The test is exact (separating axes between the rectangle and each cell
@@ -182,7 +184,8 @@ class OccupancyGrid:
         if np.any(center - reach < [x_min, y_min]) or np.any(center + reach > [x_max, y_max]):
             return True
         tol = _TOL * self.cell_size
-        candidates = np.all((center - reach < self._hi - tol) & (center + reach > self._lo + tol), axis=-1)
+        candidates = np.all((center - reach < self._hi - tol) & (center + reach > self._lo + tol),
+                            axis=-1)
         cells = candidates & self._occupied
         if not cells.any():
             return False

@@ -40,9 +40,11 @@ def _prepare(t, t0, tf, p_st, p_h0, p_hf, omega):
         raise ModelDefinitionError(f"the step must end after it starts, got t0={t0}, tf={tf}")
     if not omega > 0:
         raise ModelDefinitionError(f"omega must be positive, got {omega}")
-    p_st, p_h0, p_hf = np.broadcast_arrays(*(np.asarray(p, dtype=float) for p in (p_st, p_h0, p_hf)))
+    p_st, p_h0, p_hf = np.broadcast_arrays(
+        *(np.asarray(p, dtype=float) for p in (p_st, p_h0, p_hf)))
     if p_st.ndim > 1:
-        raise ModelDefinitionError(f"positions must be scalars or of shape (k,), got shape {p_st.shape}")
+        raise ModelDefinitionError(f"positions must be scalars or of shape (k,), got shape "
+                                   f"{p_st.shape}")
     t = np.asarray(t, dtype=float)
     if p_st.ndim == 1:
         t = t[..., None]
@@ -70,7 +72,8 @@ def lipm_hip_segment(t, t0: float, tf: float, p_st, p_h0, p_hf, omega: float) ->
             more than one dimension.
     """
     t, p_st, p_h0, p_hf = _prepare(t, t0, tf, p_st, p_h0, p_hf, omega)
-    numerator = (p_st - p_hf) * np.sinh((t - t0) * omega) + (p_h0 - p_st) * np.sinh((t - tf) * omega)
+    numerator = ((p_st - p_hf) * np.sinh((t - t0) * omega)
+                 + (p_h0 - p_st) * np.sinh((t - tf) * omega))
     return p_st + numerator / np.sinh((t0 - tf) * omega)
 
 
@@ -81,5 +84,6 @@ def lipm_hip_velocity(t, t0: float, tf: float, p_st, p_h0, p_hf, omega: float) -
     of the same shape as its positions.
     """
     t, p_st, p_h0, p_hf = _prepare(t, t0, tf, p_st, p_h0, p_hf, omega)
-    numerator = (p_st - p_hf) * np.cosh((t - t0) * omega) + (p_h0 - p_st) * np.cosh((t - tf) * omega)
+    numerator = ((p_st - p_hf) * np.cosh((t - t0) * omega)
+                 + (p_h0 - p_st) * np.cosh((t - tf) * omega))
     return omega * numerator / np.sinh((t0 - tf) * omega)

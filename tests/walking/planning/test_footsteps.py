@@ -21,7 +21,8 @@ R, D = 0.1, 0.05
 
 
 def _frame(footsteps, origin, yaw):
-    """Footstep positions in a frame at ``origin`` heading ``yaw``: (along, across), shape (n, 2)."""
+    """Footstep positions in a frame at ``origin`` heading ``yaw``: (along, across),
+    shape (n, 2)."""
     c, s = math.cos(yaw), math.sin(yaw)
     offsets = np.array([f.position for f in footsteps]) - origin
     return offsets @ np.array([[c, -s], [s, c]])
@@ -31,7 +32,8 @@ def _assert_side_by_side(a: Footstep, b: Footstep, half_width: float) -> None:
     assert a.side is b.side.other
     np.testing.assert_allclose(a.yaw, b.yaw)
     lateral = np.array([-math.sin(a.yaw), math.cos(a.yaw)])
-    np.testing.assert_allclose(a.position - b.position, 2 * half_width * a.side.value * lateral, atol=1e-12)
+    np.testing.assert_allclose(a.position - b.position, 2 * half_width * a.side.value * lateral,
+                               atol=1e-12)
 
 
 def test_side_other_and_sign():
@@ -58,10 +60,12 @@ def test_straight_path_spacing(yaw):
 def test_order_and_side_by_side_pairs():
     footsteps = plan_footsteps_along_path([[0, 0], [0.45, 0]], R, D, first_swing=Side.LEFT)
     assert footsteps[0].side is Side.RIGHT and footsteps[1].side is Side.LEFT
-    assert [f.side for f in footsteps[2:]] == [Side.LEFT, Side.RIGHT] * 3  # five steps, then closing
+    # five steps, then closing
+    assert [f.side for f in footsteps[2:]] == [Side.LEFT, Side.RIGHT] * 3
     _assert_side_by_side(footsteps[0], footsteps[1], D)
     _assert_side_by_side(footsteps[-1], footsteps[-2], D)
-    np.testing.assert_allclose(0.5 * (footsteps[-1].position + footsteps[-2].position), [0.45, 0], atol=1e-12)
+    np.testing.assert_allclose(0.5 * (footsteps[-1].position + footsteps[-2].position), [0.45, 0],
+                               atol=1e-12)
     np.testing.assert_allclose([f.x for f in footsteps[2:-1]], [0.1, 0.2, 0.3, 0.4, 0.45])
 
 
@@ -70,7 +74,8 @@ def test_yaw_follows_a_quarter_circle():
     theta = np.linspace(0.0, math.pi / 2, 400)
     path = radius * np.column_stack([np.cos(theta), np.sin(theta)])
     footsteps = plan_footsteps_along_path(path, R, D)
-    body = np.array([f.position - f.side.value * D * np.array([-math.sin(f.yaw), math.cos(f.yaw)]) for f in footsteps])
+    body = np.array([f.position - f.side.value * D * np.array([-math.sin(f.yaw), math.cos(f.yaw)])
+                     for f in footsteps])
     angle = np.arctan2(body[:, 1], body[:, 0])
     yaw = np.array([f.yaw for f in footsteps])
     np.testing.assert_allclose(np.linalg.norm(body, axis=1), radius, atol=1e-4)
@@ -88,7 +93,8 @@ def test_yaw_follows_a_quarter_circle():
 
 @pytest.mark.parametrize(
     ("waypoints", "step_length", "half_width"),
-    [([[0, 0], [1, 0]], 0.0, D), ([[0, 0], [1, 0]], R, -D), ([[0, 0]], R, D), ([[0, 0], [0, 0]], R, D)],
+    [([[0, 0], [1, 0]], 0.0, D), ([[0, 0], [1, 0]], R, -D), ([[0, 0]], R, D),
+     ([[0, 0], [0, 0]], R, D)],
 )
 def test_path_footsteps_bad_arguments(waypoints, step_length, half_width):
     with pytest.raises(ModelDefinitionError):
@@ -137,12 +143,14 @@ def test_zero_commands_keep_the_feet_in_place():
     assert footsteps[:2] == [left, right]
     for f in footsteps:
         expected = left if f.side is Side.LEFT else right
-        np.testing.assert_allclose([f.x, f.y, f.yaw], [expected.x, expected.y, expected.yaw], atol=1e-12)
+        np.testing.assert_allclose([f.x, f.y, f.yaw], [expected.x, expected.y, expected.yaw],
+                                   atol=1e-12)
 
 
 def test_constant_forward_command_advances_by_x_per_step():
     left, right = _initial_pair()
-    footsteps = plan_footsteps_from_commands(left, right, np.tile([0.12, 0.0, 0.0], (6, 1)), D, first_swing=Side.LEFT)
+    footsteps = plan_footsteps_from_commands(left, right, np.tile([0.12, 0.0, 0.0], (6, 1)), D,
+                                             first_swing=Side.LEFT)
     assert footsteps[0] is right and footsteps[1] is left
     np.testing.assert_allclose([f.x for f in footsteps[2:]], 0.12 * np.arange(1, 7))
     np.testing.assert_allclose([f.y for f in footsteps], [D * f.side.value for f in footsteps])
@@ -150,15 +158,18 @@ def test_constant_forward_command_advances_by_x_per_step():
 
 def test_filtered_commands_lag():
     left, right = _initial_pair()
-    footsteps = plan_footsteps_from_commands(left, right, np.tile([0.1, 0.0, 0.0], (4, 1)), D, gain=0.5)
-    np.testing.assert_allclose(np.diff([f.x for f in footsteps[1:]]), [0.05, 0.075, 0.0875, 0.09375])
+    footsteps = plan_footsteps_from_commands(left, right, np.tile([0.1, 0.0, 0.0], (4, 1)), D,
+                                             gain=0.5)
+    np.testing.assert_allclose(np.diff([f.x for f in footsteps[1:]]),
+                               [0.05, 0.075, 0.0875, 0.09375])
 
 
 def test_lateral_and_turn_commands():
     support = Footstep(0.0, 0.0, math.pi / 2, Side.RIGHT)
     step = step_from_command(support, [0.1, 0.02, 0.3], D)
     assert step.side is Side.LEFT
-    np.testing.assert_allclose([step.x, step.y, step.yaw], [-(0.02 + 2 * D), 0.1, math.pi / 2 + 0.3])
+    np.testing.assert_allclose([step.x, step.y, step.yaw],
+                               [-(0.02 + 2 * D), 0.1, math.pi / 2 + 0.3])
     back = step_from_command(Footstep(0.0, 0.0, 0.0, Side.LEFT), [0.0, 0.02, 0.0], D)
     np.testing.assert_allclose([back.x, back.y], [0.0, 0.02 - 2 * D])
     with pytest.raises(ModelDefinitionError, match="cross"):

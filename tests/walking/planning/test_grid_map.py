@@ -36,7 +36,8 @@ def test_box_without_inflation_does_not_mark_cells_it_only_touches():
 def test_disk_inflated_marks_cells_its_area_overlaps():
     grid = OccupancyGrid((0.0, 0.0, 1.0, 1.0))
     grid.add_disk((0.5, 0.5), 0.1)  # radius 0.11: reaches the side cells, not the corners
-    expected = {(i, j) for i in (4, 5) for j in range(3, 7)} | {(i, j) for i in (3, 6) for j in (4, 5)}
+    expected = ({(i, j) for i in (4, 5) for j in range(3, 7)}
+                | {(i, j) for i in (3, 6) for j in (4, 5)})
     assert _cells(grid) == expected
 
 
@@ -54,7 +55,8 @@ def test_cell_of_and_center_of_round_trip():
             assert grid.cell_of(grid.center_of(i, j)) == (i, j)
     points = np.random.default_rng(0).uniform([-1.0, 0.5], [0.3, 1.4], size=(200, 2))
     for point in points:
-        np.testing.assert_array_less(np.abs(grid.center_of(*grid.cell_of(point)) - point), 0.05 + 1e-12)
+        np.testing.assert_array_less(np.abs(grid.center_of(*grid.cell_of(point)) - point),
+                                     0.05 + 1e-12)
     assert grid.cell_of((0.3, 1.4)) == (nx - 1, ny - 1)
 
 
@@ -77,7 +79,8 @@ def test_is_free():
 def test_footprint_overlaps_rotated_foot():
     grid = OccupancyGrid((0.0, 0.0, 1.0, 1.0), inflation=1.0)
     grid.add_box((0.55, 0.55), (0.1, 0.1))  # only cell (5, 5): [0.5, 0.6]^2
-    # Along the anti-diagonal, 0.042 m from the cell's corner: bounding boxes overlap, shapes do not.
+    # Along the anti-diagonal, 0.042 m from the cell's corner:
+    # bounding boxes overlap, shapes do not.
     assert not grid.footprint_overlaps((0.47, 0.47), -math.pi / 4, 0.2, 0.02)
     assert grid.footprint_overlaps((0.495, 0.495), -math.pi / 4, 0.2, 0.02)  # 0.007 m
     assert grid.footprint_overlaps((0.4, 0.55), 0.0, 0.22, 0.05)

@@ -53,20 +53,24 @@ def test_velocity_matches_finite_difference(p_st, p_h0, p_hf):
         lipm_hip_segment(t + h, T0, TF, p_st, p_h0, p_hf, OMEGA)
         - lipm_hip_segment(t - h, T0, TF, p_st, p_h0, p_hf, OMEGA)
     ) / (2 * h)
-    np.testing.assert_allclose(lipm_hip_velocity(t, T0, TF, p_st, p_h0, p_hf, OMEGA), difference, atol=1e-7)
+    np.testing.assert_allclose(lipm_hip_velocity(t, T0, TF, p_st, p_h0, p_hf, OMEGA), difference,
+                               atol=1e-7)
 
 
 def test_scalar_time():
     assert np.shape(lipm_hip_segment(0.5, T0, TF, 0.0, -0.1, 0.1, OMEGA)) == ()
-    assert np.shape(lipm_hip_velocity(0.5, T0, TF, (0.0, 0.0), (-0.1, 0.0), (0.1, 0.0), OMEGA)) == (2,)
+    assert np.shape(
+        lipm_hip_velocity(0.5, T0, TF, (0.0, 0.0), (-0.1, 0.0), (0.1, 0.0), OMEGA)) == (2,)
 
 
 def test_symmetric_step_passes_over_the_support_at_mid_time():
     t_mid = 0.5 * (T0 + TF)
-    np.testing.assert_allclose(lipm_hip_segment(t_mid, T0, TF, 0.0, -0.1, 0.1, OMEGA), 0.0, atol=1e-12)
+    np.testing.assert_allclose(lipm_hip_segment(t_mid, T0, TF, 0.0, -0.1, 0.1, OMEGA), 0.0,
+                               atol=1e-12)
 
 
-@pytest.mark.parametrize(("t0", "tf", "omega"), [(0.5, 0.5, OMEGA), (0.5, 0.2, OMEGA), (0.0, 1.0, 0.0)])
+@pytest.mark.parametrize(("t0", "tf", "omega"),
+                         [(0.5, 0.5, OMEGA), (0.5, 0.2, OMEGA), (0.0, 1.0, 0.0)])
 def test_bad_arguments_raise(t0, tf, omega):
     with pytest.raises(ModelDefinitionError):
         lipm_hip_segment([0.1], t0, tf, 0.0, 0.0, 0.0, omega)

@@ -46,7 +46,8 @@ def test_horizontal_progress_is_monotone(start, end, height):
     progress = (p[:, :2] - start[:2]) @ direction / direction.dot(direction)
     assert np.all(np.diff(progress) >= 0)
     offset = p[:, :2] - start[:2]
-    np.testing.assert_allclose(offset[:, 0] * direction[1] - offset[:, 1] * direction[0], 0.0, atol=1e-15)
+    np.testing.assert_allclose(offset[:, 0] * direction[1] - offset[:, 1] * direction[0], 0.0,
+                               atol=1e-15)
 
 
 def test_phase_is_clipped_and_shapes():

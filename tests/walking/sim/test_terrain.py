@@ -45,6 +45,7 @@ def test_tiles_are_static_boxes_with_the_floors_contact():
     assert count == len(tiles) > 10
     for tile in tiles:
         assert tile.bodyid[0] == 0 and tile.type[0] == mujoco.mjtGeom.mjGEOM_BOX
-        assert tile.contype[0] == floor.contype[0] and tile.friction == pytest.approx(floor.friction)
+        assert (tile.contype[0] == floor.contype[0]
+                and tile.friction == pytest.approx(floor.friction))
     top = max(t.pos[2] + t.size[2] for t in tiles)
     assert top == pytest.approx(field.heights.max())
