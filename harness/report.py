@@ -333,7 +333,8 @@ def figure_blocks(run: Run, figures: Path) -> list[Block]:
     if plane is not None:
         blocks.append(("figure", plane, "Footsteps and COM path in the x-y plane (cf. Fig. 9)"))
     for search in run.resolved.get("search", []):
-        blocks += push_blocks(run, search["metric"], figures)
+        if ".push." in search["key"]:  # a search over a push's force
+            blocks += push_blocks(run, search["metric"], figures)
     return blocks
 
 
