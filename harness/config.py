@@ -121,6 +121,16 @@ class ModelPlantConfig(Strict):
     fall: FallConfig = FallConfig()
 
 
+class AnkleComplianceConfig(Strict):
+    """Gains of the ankle foot-damping control (``walking.humanoid.ankle_compliance``)."""
+
+    damping_nms: PositiveFloat = 120.0  # D: offset rate = torque error / D [N m s/rad]
+    leak_s: PositiveFloat = 0.5  # the offsets' return to zero in contact [s]
+    air_leak_s: PositiveFloat = 0.05  # ... and for a foot in the air [s]
+    contact_n: NonNegativeFloat = 30.0  # normal force above which a foot is loaded [N]
+    max_rad: PositiveFloat = 0.1  # clip of each ankle offset [rad]
+
+
 class HumanoidConfig(Strict):
     """The MuJoCo COMAN (Sect. 7.2), its pose and the robot-level stabilizers.
 
@@ -147,6 +157,12 @@ class HumanoidConfig(Strict):
     # F/T sensors and the encoders (blind: early/late touchdown, the feet's ground
     # heights carried into the targets; walking.humanoid.terrain).
     terrain_adaptation: bool = True
+    # Foot damping control (Kajita et al. 2010): the ankle roll and pitch targets yield
+    # to the torque error the ankle F/T sensors measure about the plan's centre of
+    # pressure, so a sole landing on part of its area does not turn the body. Off: on
+    # the terrain sweep it went further on average but made no trial succeed.
+    ankle_compliance: bool = False
+    ankle_compliance_gains: AnkleComplianceConfig = AnkleComplianceConfig()
 
 
 def _plant_kind(value: Any) -> str:

@@ -70,6 +70,7 @@ from harness.trial import (
 from harness.trial_log import ControlLog
 from walking.exceptions import SolverError
 from walking.framework import Telemetry, WalkingFramework
+from walking.humanoid.ankle_compliance import AnkleCompliance, ComplianceGains, planned_points
 from walking.humanoid.command import WaistFeetCommand
 from walking.humanoid.frames import Measurement, PlanFrame, measure, yaw_of
 from walking.humanoid.geometry import BodyGeometry, MassMap, rotate
@@ -90,7 +91,7 @@ from walking.sim.coman.model import (
     build_coman,
     sole_box,
 )
-from walking.sim.coman.sensors import base_orientation_from_imu, measured_zmp, tilt_of
+from walking.sim.coman.sensors import FT_HEIGHT, base_orientation_from_imu, measured_zmp, tilt_of
 from walking.sim.coman.statics import StaticTorques
 from walking.sim.coman.summary import robot_summary, three_mass_model
 from walking.sim.terrain import (
@@ -571,6 +572,9 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                                  initial_measurement=sensing.measure(obs).measured)
     statics = StaticTorques(setup.model) if exp.plant.gravity_compensation else None
     adaptation = TerrainAdaptation(plan) if exp.plant.terrain_adaptation else None
+    compliance = (AnkleCompliance(ComplianceGains(**exp.plant.ankle_compliance_gains.model_dump()),
+                                  FT_HEIGHT) if exp.plant.ankle_compliance else None)
+    ankle_joints = [C.JOINT_INDEX[f"{s[0].upper()}Ank{a}"] for s in C.FEET for a in ("Lat", "Sag")]
     comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
     zmp_row = setup.controller.output_names.index("zmp")
     physical = [1] if setup.controller.leg_indices is None else None
@@ -610,6 +614,12 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                     R = rot_z(targets.waist_yaw[j]) @ rot_y(tilt[1]) @ rot_x(tilt[0])
                     q += statics.target_offsets(targets.waist[j], matrix_to_quat(R), q[j],
                                                 share * statics.weight, cops)
+                if compliance is not None:  # foot damping: the ankles yield to the F/T
+                    j = len(q) // 2
+                    points = planned_points(targets.support_loads(j)[1], targets.soles[j],
+                                            targets.foot_yaws[j], setup.geometry.sole_offsets)
+                    q[:, ankle_joints] += compliance.update(
+                        obs.ankle_forces, obs.ankle_torques, points, dt).ravel()
                 if not exact:
                     if not ik_clipped:
                         log.event(t, "IK clipped a joint or a target was out of reach",
