@@ -78,7 +78,7 @@ from walking.humanoid.ik import joint_targets, roll_pitch
 from walking.humanoid.terrain import TerrainAdaptation
 from walking.models import GRAVITY, LipmModel, ThreeMassModel
 from walking.planning.circuit import Circuit, PlanToWorld
-from walking.planning.footsteps import Footstep
+from walking.planning.footsteps import Footstep, start_point
 from walking.planning.gait import FootGeometry, GaitPlan, side_index
 from walking.planning.support import distance_outside
 from walking.sim.coman import constants as C
@@ -373,8 +373,7 @@ def world_entities(exp: Experiment, setup: HumanoidSetup) -> list[dict]:
     out = []
     s = exp.scenario
     if getattr(s, "kind", None) == "disk":
-        start = 0.5 * (setup.plan.footsteps[0].position + setup.plan.footsteps[1].position)
-        c = disk_center(s, start)
+        c = disk_center(s, start_point(setup.plan.footsteps))
         d = 2 * s.disk_radius_m
         out.append(fg.scene_entity(0.0, "world", "disk", cylinders=[
             fg.cylinder((*c, 0.05), (d, d, 0.1), DISK_COLOR, (0.0, 0.0, 0.0, 1.0))]))
@@ -502,7 +501,7 @@ class DiskSteering:
 
     def __init__(self, exp: Experiment, plan: GaitPlan, framework: WalkingFramework):
         s = exp.scenario
-        start = 0.5 * (plan.footsteps[0].position + plan.footsteps[1].position)
+        start = start_point(plan.footsteps)
         self._circuit = Circuit(disk_center(s, start), start, s.keep_distance_m,
                                 s.step_length_m, exp.gait.half_width_m, s.lookahead_m,
                                 s.max_turn_rad)
@@ -608,16 +607,15 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                 gain = exp.plant.tilt_gain
                 tilt = (-gain * roll, -gain * pitch)
                 q, exact = joint_targets(targets, setup.stand, tilt)
+                j = len(q) // 2  # the period's middle substep
+                share, cops = targets.support_loads(j)
                 if statics is not None:  # hold the planned pose under the planned loads
-                    j = len(q) // 2
-                    share, cops = targets.support_loads(j)
                     R = rot_z(targets.waist_yaw[j]) @ rot_y(tilt[1]) @ rot_x(tilt[0])
                     q += statics.target_offsets(targets.waist[j], matrix_to_quat(R), q[j],
                                                 share * statics.weight, cops)
                 if compliance is not None:  # foot damping: the ankles yield to the F/T
-                    j = len(q) // 2
-                    points = planned_points(targets.support_loads(j)[1], targets.soles[j],
-                                            targets.foot_yaws[j], setup.geometry.sole_offsets)
+                    points = planned_points(cops, targets.soles[j], targets.foot_yaws[j],
+                                            setup.geometry.sole_offsets)
                     q[:, ankle_joints] += compliance.update(
                         obs.ankle_forces, obs.ankle_torques, points, dt).ravel()
                 if not exact:

@@ -101,7 +101,7 @@ def write_reports(run_dirs: list[Path] | None, runs_root: Path, out_root: Path) 
     return written
 
 
-def _finished(experiment_dir: Path) -> list[Path]:
+def finished_runs(experiment_dir: Path) -> list[Path]:
     """An experiment's finished run directories (with metrics.json), oldest first."""
     return sorted(p.parent for p in experiment_dir.glob("*/metrics.json"))
 
@@ -112,12 +112,13 @@ def latest_runs(runs_root: Path) -> list[Path]:
         return []
     experiments = sorted(p for p in runs_root.iterdir()
                          if p.is_dir() and not p.name.startswith("_"))
-    return [runs[-1] for runs in map(_finished, experiments) if runs]
+    return [runs[-1] for runs in map(finished_runs, experiments) if runs]
 
 
 # --- rendering -------------------------------------------------------------------------
 
-def _write(blocks: list[Block], out: Path) -> Path:
+def write_blocks(blocks: list[Block], out: Path) -> Path:
+    """Write the blocks as ``out/report.md`` and ``out/report.html``; returns report.md."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.md").write_text(to_markdown(blocks, out))
     (out / "report.html").write_text(to_html(blocks))
@@ -206,7 +207,7 @@ def write_run_report(run: Run, out: Path) -> Path:
         ("h2", "Figures"), *figure_blocks(run, out / "figures"),
         ("h2", "How to reproduce"), ("pre", reproduce_command(run)),
     ]
-    return _write(blocks, out)
+    return write_blocks(blocks, out)
 
 
 def run_date(name: str) -> str:

@@ -28,6 +28,7 @@ from walking.planning.footsteps import (
     plan_footsteps_along_path,
     plan_footsteps_from_commands,
     plan_straight_footsteps,
+    start_point,
 )
 from walking.planning.grid_map import OccupancyGrid
 
@@ -118,8 +119,7 @@ def scenario_metrics(exp: Experiment, plan_footsteps: list[Footstep], com: np.nd
                "n_footsteps": len(plan_footsteps)}
         ok = reached
     elif isinstance(s, DiskScenario):
-        start = 0.5 * (plan_footsteps[0].position + plan_footsteps[1].position)
-        center = disk_center(s, start)
+        center = disk_center(s, start_point(plan_footsteps))
         distance = np.linalg.norm(com - center, axis=1) if com.size else np.zeros(1)
         closure = float(np.linalg.norm(com[-1] - com[0])) if com.size else math.inf
         swept = _swept_angle(com - center) if com.size else 0.0

@@ -30,7 +30,7 @@ import pandas as pd
 
 from harness import plots
 from harness.logs import read_log
-from harness.report import Block, Run, _finished, _write, fmt
+from harness.report import Block, Run, finished_runs, fmt, write_blocks
 
 BASELINE, PROPOSED = "lipm", "three_mass"
 MODELS = (BASELINE, PROPOSED)
@@ -79,7 +79,7 @@ def latest_comparing_runs(runs_root: Path, given: list[Run] = ()) -> dict[str, R
     for name in EXPERIMENTS:
         chosen = [run for run in given if run.name == name and set(MODELS) <= set(run.models)]
         if not chosen:
-            stored = (Run.load(d) for d in reversed(_finished(Path(runs_root) / name)))
+            stored = (Run.load(d) for d in reversed(finished_runs(Path(runs_root) / name)))
             chosen = [next((r for r in stored if set(MODELS) <= set(r.models)), None)]
         out[name] = chosen[-1]
     return out
@@ -440,7 +440,7 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
     used = [f"{name}: `{run.directory}`" for name, run in runs.items() if run is not None]
     if used:
         blocks += [("h2", "Runs"), ("p", "; ".join(used) + ".")]
-    return _write(blocks, out)
+    return write_blocks(blocks, out)
 
 
 def _push_detail(run: Run | None) -> list[Block]:

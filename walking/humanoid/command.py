@@ -24,11 +24,8 @@ import numpy as np
 from walking.humanoid.geometry import MassMap, mean_yaw, rotate, wrap
 from walking.models.linear_model import LinearModel
 from walking.planning.gait import GaitPlan, GaitSample, side_index
+from walking.planning.swing import smoothstep
 from walking.state_machine import WalkState
-
-
-def _smoothstep(s: np.ndarray) -> np.ndarray:
-    return s * s * (3.0 - 2.0 * s)
 
 
 class FootHeadings:
@@ -50,7 +47,7 @@ class FootHeadings:
             if phase.state is WalkState.SINGLE_SUPPORT:
                 lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
                 turn = float(wrap(phase.landing.yaw - phase.other.yaw))
-                out[sel, moving] = phase.other.yaw + _smoothstep(lam) * turn
+                out[sel, moving] = phase.other.yaw + smoothstep(lam) * turn
             else:
                 out[sel, moving] = phase.other.yaw
         return out

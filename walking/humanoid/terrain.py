@@ -41,32 +41,24 @@ import numpy as np
 
 from walking.humanoid.command import PoseTargets
 from walking.planning.gait import GaitPlan, side_index
+from walking.planning.swing import swing_height
 from walking.state_machine import WalkState
-
-
-def _smoothstep(s):
-    s = np.clip(s, 0.0, 1.0)
-    return s * s * (3.0 - 2.0 * s)
 
 
 def swing_offset(s: float, lift: float, goal: float) -> float:
     """Height [m] to add to the plan's swing foot (planned on flat ground).
 
-    The plan's swing rises from 0 to its apex over the first half of ``s`` and
-    comes back to 0 over the second (smoothstep in each half). Adding this offset
-    makes it a swing from ground ``lift`` to ground ``goal`` with the same apex
-    clearance above the higher of the two (as
-    :func:`walking.planning.swing.swing_trajectory` does for uneven ends).
+    The plan's swing rises from 0 to its apex and comes back to 0
+    (:func:`walking.planning.swing.swing_height`). Adding this offset makes it a
+    swing from ground ``lift`` to ground ``goal`` with the same apex clearance
+    above the higher of the two: the offset is that spline with no clearance.
 
     Args:
         s: Normalised swing phase (clipped to [0, 1]).
         lift: Ground height at lift-off [m].
         goal: Ground height expected at landing [m].
     """
-    top = max(lift, goal)
-    if s <= 0.5:
-        return float(lift + _smoothstep(2.0 * s) * (top - lift))
-    return float(top + _smoothstep(2.0 * s - 1.0) * (goal - top))
+    return float(swing_height(s, lift, goal, 0.0))
 
 
 @dataclass(frozen=True)

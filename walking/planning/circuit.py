@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from walking.exceptions import ModelDefinitionError, check_positive
-from walking.planning.footsteps import Footstep, Side, step_from_command
+from walking.planning.footsteps import Footstep, Side, start_point, step_from_command
 
 
 def _wrap(angle: float) -> float:
@@ -194,7 +194,7 @@ def plan_footsteps_around(
     if left.side is not Side.LEFT or right.side is not Side.RIGHT:
         raise ModelDefinitionError("left and right must be a LEFT and a RIGHT footstep")
     feet = {Side.LEFT: left, Side.RIGHT: right}
-    start = 0.5 * (left.position + right.position)
+    start = start_point([left, right])
     circuit = Circuit(np.asarray(center, dtype=float), start, radius, step_length, half_width,
                       lookahead, max_turn)
     return circuit.continue_from([feet[first_swing.other], feet[first_swing]])

@@ -45,6 +45,11 @@ class Footstep:
         return np.array([self.x, self.y])
 
 
+def start_point(footsteps: list[Footstep]) -> np.ndarray:
+    """Where the body starts: midway between the initial pair, shape (2,) [m]."""
+    return 0.5 * (footsteps[0].position + footsteps[1].position)
+
+
 def _foot(point: np.ndarray, yaw: float, side: Side, half_width: float) -> Footstep:
     """The footstep of ``side`` beside body point ``point`` (shape (2,)) heading ``yaw``."""
     x, y = point + side.value * half_width * np.array([-math.sin(yaw), math.cos(yaw)])

@@ -178,10 +178,16 @@ class GaitPlan:
         new = self.footsteps[:first] + list(footsteps)
         if any(a.side is b.side for a, b in zip(new[2:], new[3:], strict=False)):
             raise ModelDefinitionError("replanned footsteps must alternate sides")
+        # phases of steps before first - 3 stay as they were (step k lands footstep
+        # k + 2, and the last step's double support changes when steps are added)
+        kept = next((p.t_start for p in self.phases if p.step >= first - 3), np.inf)
         self.footsteps = new
         self.phases = self._lay_out(self._t_start)
         self._starts = np.array([p.t_start for p in self.phases])
-        self._cache = None
+        if self._cache is not None:  # keep the cached samples of the unchanged phases
+            n = int(np.ceil(kept / self._grid - 1e-9)) if np.isfinite(kept) else None
+            self._cache = GaitSample(**{f: getattr(self._cache, f)[:n]
+                                        for f in GaitSample.__dataclass_fields__}) if n else None
 
     @property
     def phase_starts(self) -> np.ndarray:
@@ -307,7 +313,7 @@ class GaitPlan:
         have = 0 if self._cache is None else self._cache.times.size
         need = int(k.max()) + 1
         if need > have:
-            grown = self._sample(self._grid * np.arange(have, max(need, 2 * have, 256)))
+            grown = self._sample(self._grid * np.arange(have, need + 256))  # 256 ahead
             self._cache = grown if self._cache is None else GaitSample(**{
                 f: np.concatenate([getattr(self._cache, f), getattr(grown, f)])
                 for f in GaitSample.__dataclass_fields__})

@@ -15,7 +15,7 @@ import numpy as np
 from walking.exceptions import ModelDefinitionError
 
 
-def _smoothstep(s: np.ndarray) -> np.ndarray:
+def smoothstep(s: np.ndarray) -> np.ndarray:
     """The cubic Bezier with control points (0, 0, 1, 1) at phase s in [0, 1]."""
     return s * s * (3.0 - 2.0 * s)
 
@@ -48,9 +48,26 @@ def swing_trajectory(start: np.ndarray, end: np.ndarray, height: float, s) -> np
         raise ModelDefinitionError(f"swing height must be non-negative, got {height}")
     p0, p1 = _foot_point(start, "start"), _foot_point(end, "end")
     phase = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
-    horizontal = p0[:2] + _smoothstep(phase)[..., None] * (p1[:2] - p0[:2])
-    peak = max(p0[2], p1[2]) + height
-    rising = p0[2] + _smoothstep(np.minimum(2.0 * phase, 1.0)) * (peak - p0[2])
-    falling = peak + _smoothstep(np.maximum(2.0 * phase - 1.0, 0.0)) * (p1[2] - peak)
-    z = np.where(phase <= 0.5, rising, falling)
+    horizontal = p0[:2] + smoothstep(phase)[..., None] * (p1[:2] - p0[:2])
+    z = swing_height(phase, p0[2], p1[2], height)
     return np.concatenate([horizontal, z[..., None]], axis=-1)
+
+
+def swing_height(s, z0: float, z1: float, height: float) -> np.ndarray:
+    """The swing foot's height: from ``z0`` up to ``height`` above the higher of
+    ``z0`` and ``z1`` at half the phase, down to ``z1`` (the module's spline).
+
+    Args:
+        s: Normalised swing phase, scalar or (n,); clipped to [0, 1].
+        z0: Height at lift-off [m].
+        z1: Height at landing [m].
+        height: Apex clearance [m].
+
+    Returns:
+        Heights [m], the shape of ``s``.
+    """
+    phase = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
+    peak = max(z0, z1) + height
+    rising = z0 + smoothstep(np.minimum(2.0 * phase, 1.0)) * (peak - z0)
+    falling = peak + smoothstep(np.maximum(2.0 * phase - 1.0, 0.0)) * (z1 - peak)
+    return np.where(phase <= 0.5, rising, falling)

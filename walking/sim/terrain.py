@@ -45,14 +45,6 @@ class TileField:
         k = (np.arange(n) + 0.5) * self.tile
         return self.origin + np.stack(np.meshgrid(k, k, indexing="ij"), axis=-1)
 
-    def height_at(self, xy: np.ndarray) -> np.ndarray:
-        """Ground height under points (..., 2) [m] (0 outside the square)."""
-        p = (np.asarray(xy, dtype=float) - self.origin) / self.tile
-        i, j = np.floor(p[..., 0]).astype(int), np.floor(p[..., 1]).astype(int)
-        n = self.heights.shape[0]
-        inside = (i >= 0) & (i < n) & (j >= 0) & (j < n)
-        return np.where(inside, self.heights[np.clip(i, 0, n - 1), np.clip(j, 0, n - 1)], 0.0)
-
 
 def random_tiles(size: float, tile: float, start_x: float, low: float, high: float,
                  ground: float, seed: int) -> TileField:

@@ -20,13 +20,6 @@ def test_heights_are_seeded_and_in_range_relative_to_the_ground():
     assert a.origin == pytest.approx([0.3, -2.0])
 
 
-def test_height_lookup_follows_the_tiles_and_is_zero_outside():
-    field = random_tiles(1.0, 0.5, 0.0, 0.0, 0.1, 0.0, seed=0)
-    assert field.height_at(np.array([0.25, -0.25])) == pytest.approx(field.heights[0, 0])
-    assert field.height_at(np.array([0.75, 0.25])) == pytest.approx(field.heights[1, 1])
-    assert field.height_at(np.array([[-0.1, 0.0], [1.1, 0.0]])) == pytest.approx([0.0, 0.0])
-
-
 def test_bad_fields_are_refused():
     with pytest.raises(ModelDefinitionError):
         random_tiles(1.0, 0.3, 0.0, 0.0, 0.1, 0.0, seed=0)  # not a multiple
