@@ -21,6 +21,8 @@ phases come the references of Sect. 4.2-4.3 at any times:
   polygon (every point of it is a convex combination of points of the two feet).
 """
 
+import bisect
+import struct
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,18 +30,71 @@ import numpy as np
 from walking.exceptions import ModelDefinitionError, check_positive
 from walking.planar import wrap
 from walking.planning.footsteps import Footstep, Side
-from walking.planning.hip_reference import lipm_hip_segment
-from walking.planning.support import convex_hull, distance_outside, foot_corners, inner_box
-from walking.planning.swing import smoothstep, swing_trajectory
+from walking.planning.support import convex_hull, foot_corners, inner_box
+from walking.planning.swing import smoothstep
 from walking.state_machine import PhaseTimings, WalkState, next_state
 
 #: Order of the feet in every per-side array: index 0 is the left foot.
 SIDES = (Side.LEFT, Side.RIGHT)
+#: The corners of a box about its centre, in units of its half sizes.
+_CORNERS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
+#: Memoised boxes kept at most (a long walk turns through many frames).
+_MEMO_SIZE = 4096
 
 
 def side_index(side: Side) -> int:
     """Index of a foot in per-side arrays (0 left, 1 right)."""
-    return SIDES.index(side)
+    return 0 if side is Side.LEFT else SIDES.index(side)
+
+
+def _foot_key(foot: Footstep) -> tuple:
+    """A footstep's exact identity (bit patterns: -0.0 is not 0.0), for memos."""
+    return struct.pack("<3d", foot.x, foot.y, foot.yaw), foot.side
+
+
+def _inside_hull(corners: np.ndarray, hull: np.ndarray) -> bool:
+    """Whether every point of ``corners`` (c, 2) lies within 1e-12 m of the convex
+    polygon ``hull`` (k, 2): :func:`~walking.planning.support.distance_outside` of
+    each, at once (the same arithmetic per point)."""
+    edges = np.roll(hull, -1, axis=0) - hull  # (k, 2)
+    rel = corners[:, None, :] - hull  # (c, k, 2)
+    cross = edges[:, 0] * rel[..., 1] - edges[:, 1] * rel[..., 0]  # (c, k)
+    out = ~np.all(cross >= 0, axis=1)
+    if not out.any():
+        return True
+    rel = rel[out]
+    t = np.clip(np.sum(rel * edges, axis=-1) / np.sum(edges * edges, axis=1), 0.0, 1.0)
+    nearest = hull + t[..., None] * edges
+    distance = np.min(np.linalg.norm(corners[out][:, None, :] - nearest, axis=-1), axis=1)
+    return bool(np.all(distance <= 1e-12))
+
+
+def _largest_scale(center: np.ndarray, half: np.ndarray, hull: np.ndarray
+                   ) -> tuple[float, float] | None:
+    """Where a box about ``center`` scaled by t leaves ``hull``, as (t below which it
+    surely lies inside, t above which it surely does not); None when the centre is
+    not strictly inside (then every scale is tested).
+
+    Each corner ``center + t h`` stays left of edge ``e`` from ``P`` while
+    ``cross(e, center - P) + t cross(e, h) >= 0``; the margins are far wider than
+    rounding, and beyond the bound the corner is more than 1e-10 m out (the test's
+    tolerance is 1e-12 m).
+    """
+    edges = np.roll(hull, -1, axis=0) - hull
+    rel = center - hull
+    a = edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0]  # (k,)
+    if not np.all(a > 0):
+        return None
+    h = half * _CORNERS  # (4, 2)
+    b = edges[:, 0] * h[:, None, 1] - edges[:, 1] * h[:, None, 0]  # (4, k)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(b < 0, a / -b, np.inf)
+    i, j = np.unravel_index(np.argmin(t), t.shape)
+    t_star = float(t[i, j])
+    if not np.isfinite(t_star):
+        return None
+    slope = -float(b[i, j]) / float(np.hypot(*edges[j]))  # distance out per unit of t
+    return t_star - 1e-9, t_star + 1e-10 / slope + 1e-9
 
 
 @dataclass(frozen=True)
@@ -158,11 +213,18 @@ class GaitPlan:
         self.timings, self.foot = timings, foot
         self.omega = float(np.sqrt(g / com_height))
         self._t_start = t_start
+        self._box_memo: dict = {}  # footstep -> its box, plan frame
+        self._pair_memo: dict = {}  # (footstep, footstep) -> their box, plan frame
         self.phases = self._lay_out(t_start)
-        self._starts = np.array([p.t_start for p in self.phases])
+        self._set_starts()
         self._grid: float | None = None
         self._cache: GaitSample | None = None
         self._boxes: dict = {}  # (feet, frame yaw) -> box in that frame
+
+    def _set_starts(self) -> None:
+        self._starts = np.array([p.t_start for p in self.phases])
+        self._start_list = self._starts.tolist()
+        self._constants: dict[int, tuple] = {}  # phase index -> its sampling constants
 
     def cache_on_grid(self, dt: float) -> None:
         """Remember samples at multiples of ``dt`` [s] (the control period): a
@@ -195,7 +257,7 @@ class GaitPlan:
         kept = next((p.t_start for p in self.phases if p.step >= first - 3), np.inf)
         self.footsteps = new
         self.phases = self._lay_out(self._t_start)
-        self._starts = np.array([p.t_start for p in self.phases])
+        self._set_starts()
         if self._cache is not None:  # keep the cached samples of the unchanged phases
             n = int(np.ceil(kept / self._grid - 1e-9)) if np.isfinite(kept) else None
             self._cache = GaitSample(**{f: getattr(self._cache, f)[:n]
@@ -219,10 +281,37 @@ class GaitPlan:
     def _box(self, foot: Footstep) -> np.ndarray:
         return inner_box(foot, self.foot.length, self.foot.width, self.foot.zmp_scale)
 
+    def _plan_box(self, foot: Footstep) -> np.ndarray:
+        """:meth:`_box` of a footstep of the plan (memoised: replans keep most)."""
+        key = _foot_key(foot)
+        box = self._box_memo.get(key)
+        if box is None:
+            if len(self._box_memo) > _MEMO_SIZE:
+                self._box_memo.clear()
+            box = self._box_memo[key] = self._box(foot)
+            box.setflags(write=False)
+        return box
+
+    def _plan_pair_box(self, a: Footstep, b: Footstep) -> np.ndarray:
+        """:meth:`_pair_box` of two footsteps of the plan (memoised)."""
+        key = (_foot_key(a), _foot_key(b))
+        box = self._pair_memo.get(key)
+        if box is None:
+            if len(self._pair_memo) > _MEMO_SIZE:
+                self._pair_memo.clear()
+            box = self._pair_memo[key] = self._pair_box(a, b)
+            box.setflags(write=False)
+        return box
+
     def _pair_box(self, a: Footstep, b: Footstep) -> np.ndarray:
         """The ZMP box while both feet are down: their boxes' bounding box, shrunk
         about its centre until it lies inside the hull of the shrunk soles (for
-        feet side by side and parallel, no shrinking is needed)."""
+        feet side by side and parallel, no shrinking is needed).
+
+        The shrinking is a bisection on the scale whose every test is decided as
+        the exact test would (:func:`_largest_scale` settles the ones far from
+        the boundary; the rest are tested).
+        """
         boxes = np.stack([self._box(a), self._box(b)])
         box = np.array([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
         f = self.foot
@@ -231,15 +320,21 @@ class GaitPlan:
         center, half = box.mean(axis=0), 0.5 * (box[1] - box[0])
 
         def inside(t: float) -> bool:
-            corners = center + t * half * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
-            return all(distance_outside(c, hull) <= 1e-12 for c in corners)
+            return _inside_hull(center + t * half * _CORNERS, hull)
 
         if inside(1.0):
             return box
+        bounds = _largest_scale(center, half, hull)
         low, high = 0.0, 1.0
         for _ in range(30):  # bisection on the scale, to ~1e-9 of the box
-            low, high = (((low + high) / 2, high) if inside((low + high) / 2)
-                         else (low, (low + high) / 2))
+            mid = (low + high) / 2
+            if bounds is not None and mid < bounds[0]:
+                ok = True
+            elif bounds is not None and mid > bounds[1]:
+                ok = False
+            else:
+                ok = inside(mid)
+            low, high = (mid, high) if ok else (low, mid)
         return np.array([center - low * half, center + low * half])
 
     def _lay_out(self, t_start: float) -> list[Phase]:
@@ -247,7 +342,7 @@ class GaitPlan:
         stance, other = f[0], f[1]
         i_stance, i_other = 0, 1
         middle = 0.5 * (stance.position + other.position)
-        pair = self._pair_box(stance, other)
+        pair = self._plan_pair_box(stance, other)
         phases = [Phase(WalkState.IDLE, 0.0, t_start, -1, stance, other, other,
                         middle, middle, pair, pair, (0, 1, 1),
                         ((stance, other), (stance, other)))]
@@ -258,7 +353,7 @@ class GaitPlan:
             duration = self.timings.duration(state)
             if state is WalkState.INITIALIZE:
                 phase = Phase(state, t, duration, -1, stance, other, other, middle,
-                              stance.position, pair, self._box(stance), (0, 1, 1),
+                              stance.position, pair, self._plan_box(stance), (0, 1, 1),
                               ((stance, other), (stance,)))
             elif state is WalkState.SINGLE_SUPPORT:
                 step, remaining = step + 1, remaining - 1
@@ -266,21 +361,21 @@ class GaitPlan:
                     stance, other = landing, stance
                     i_stance, i_other = i_landing, i_stance
                 landing, i_landing = f[step + 2], step + 2
-                box = self._box(stance)
+                box = self._plan_box(stance)
                 phase = Phase(state, t, duration, step, stance, other, landing,
                               stance.position, stance.position, box, box,
                               (i_stance, i_other, i_landing), ((stance,), (stance,)))
             elif state is WalkState.DOUBLE_SUPPORT:
                 last = remaining == 0
                 to = 0.5 * (stance.position + landing.position) if last else landing.position
-                box_to = self._pair_box(stance, landing) if last else self._box(landing)
+                box_to = self._plan_pair_box(stance, landing) if last else self._plan_box(landing)
                 phase = Phase(state, t, duration, step, stance, landing, landing,
-                              stance.position, to, self._box(stance), box_to,
+                              stance.position, to, self._plan_box(stance), box_to,
                               (i_stance, i_landing, i_landing),
                               ((stance,), (stance, landing) if last else (landing,)))
             else:  # back to IDLE after the last double support
                 middle = 0.5 * (stance.position + landing.position)
-                pair = self._pair_box(stance, landing)
+                pair = self._plan_pair_box(stance, landing)
                 phases.append(Phase(state, t, np.inf, step, stance, landing, landing,
                                     middle, middle, pair, pair,
                                     (i_stance, i_landing, i_landing),
@@ -300,9 +395,8 @@ class GaitPlan:
         """
         times = np.asarray(times, dtype=float)
         lower, upper = np.zeros((times.size, 2)), np.zeros((times.size, 2))
-        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
-        for k in np.unique(index):
-            phase, sel = self.phases[k], index == k
+        for k, sel in self._runs(times):
+            phase = self.phases[k]
             lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)[:, None]
             start, end = (self._box_in(feet, yaw) for feet in phase.box_feet)
             box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
@@ -338,12 +432,11 @@ class GaitPlan:
         """
         times = np.asarray(times, dtype=float)
         feet, zmp = np.zeros((times.size, 2)), np.zeros(times.size)
-        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
-        for k in np.unique(index):
-            phase, sel = self.phases[k], index == k
+        for k, sel in self._runs(times):
+            phase = self.phases[k]
             lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
             w_stance, w_other, w_landing = (float(i == footstep) for i in phase.indices)
-            stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
+            stance, moving = self._phase_constants(k)[:2]
             feet[sel, stance] = w_stance
             if phase.state is WalkState.SINGLE_SUPPORT:
                 s = smoothstep(lam)
@@ -363,7 +456,52 @@ class GaitPlan:
 
     def phase_at(self, t: float) -> Phase:
         """The phase in force at time ``t`` [s]."""
-        return self.phases[max(int(np.searchsorted(self._starts, t + 1e-9, "right")) - 1, 0)]
+        return self.phases[max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)]
+
+    def _runs(self, times: np.ndarray) -> list[tuple[int, slice | np.ndarray]]:
+        """The phases ``times`` (N,) fall in, ascending, each with the samples in it
+        (a slice where the times are sorted, else a mask)."""
+        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
+        if index.size == 0:
+            return []
+        step = np.diff(index)
+        if not np.all(step >= 0):
+            return [(int(k), index == k) for k in np.unique(index)]
+        cuts = [0, *(np.flatnonzero(step) + 1).tolist(), index.size]
+        return [(int(index[a]), slice(a, b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+
+    def _phase_constants(self, k: int) -> tuple:
+        """What sampling phase ``k`` needs that does not depend on the time (computed
+        once per layout): the stance and moving sides, the hip segment's constants
+        (or the standing hip), and the swing's."""
+        c = self._constants.get(k)
+        if c is not None:
+            return c
+        phase = self.phases[k]
+        stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
+        p_st = phase.stance.position
+        if phase.state in (WalkState.SINGLE_SUPPORT, WalkState.DOUBLE_SUPPORT):
+            if phase.state is WalkState.SINGLE_SUPPORT:
+                t0, lift_off = phase.t_start, phase.other
+            else:
+                t0 = phase.t_start - self.timings.single_support_s
+                lift_off = self._lift_off(phase.step)
+            tf = t0 + self.timings.step_s
+            p_h0 = 0.5 * (p_st + lift_off.position)
+            p_hf = 0.5 * (p_st + phase.landing.position)
+            # eq. (3) as lipm_hip_segment evaluates it
+            hip = (p_st, p_st - p_hf, p_h0 - p_st, np.sinh((t0 - tf) * self.omega), t0, tf)
+        else:
+            hip = 0.5 * (phase.stance.position + phase.other.position)
+        swing = None
+        if phase.state is WalkState.SINGLE_SUPPORT:
+            # swing_trajectory's end points and apex (ground at 0 m)
+            p0, p1 = np.append(phase.other.position, 0.0), np.append(phase.landing.position, 0.0)
+            peak = max(p0[2], p1[2]) + self.foot.swing_height
+            swing = (p0[:2], p1[:2] - p0[:2], p0[2], p1[2], peak,
+                     float(wrap(phase.landing.yaw - phase.other.yaw)))
+        c = self._constants[k] = (stance, moving, p_st, phase.other.position, hip, swing)
+        return c
 
     def support_polygon(self, t: float) -> np.ndarray:
         """The true (unshrunk) support polygon at ``t``, of shape (k, 2) [m]."""
@@ -394,75 +532,83 @@ class GaitPlan:
         Args:
             times: Sample times, of shape (N,) [s].
         """
+        return self._sampled(times, views=False)
+
+    def sample_window(self, times: np.ndarray) -> GaitSample:
+        """:meth:`sample`, but where ``times`` are consecutive control-grid times the
+        arrays are read-only views of the plan's cache (no copy): for a controller
+        that samples its horizon every cycle and does not write into it."""
+        return self._sampled(times, views=True)
+
+    def _sampled(self, times: np.ndarray, views: bool) -> GaitSample:
         times = np.asarray(times, dtype=float)
         if self._grid is not None and times.size:
             k = np.rint(times / self._grid)
-            if k.min() >= 0 and np.allclose(k * self._grid, times, rtol=0.0, atol=1e-9):
-                return self._on_grid(k.astype(int))
+            # np.allclose(k * grid, times, rtol=0, atol=1e-9), without its overhead
+            if k.min() >= 0 and np.abs(k * self._grid - times).max() <= 1e-9:
+                return self._on_grid(k.astype(int), views)
         return self._sample(times)
 
-    def _on_grid(self, k: np.ndarray) -> GaitSample:
+    def _on_grid(self, k: np.ndarray, views: bool = False) -> GaitSample:
         """Samples at grid indices ``k`` (N,), from the cache (grown as needed)."""
         have = 0 if self._cache is None else self._cache.times.size
         need = int(k.max()) + 1
+        fields = GaitSample.__dataclass_fields__
         if need > have:
             grown = self._sample(self._grid * np.arange(have, need + 256))  # 256 ahead
             self._cache = grown if self._cache is None else GaitSample(**{
                 f: np.concatenate([getattr(self._cache, f), getattr(grown, f)])
-                for f in GaitSample.__dataclass_fields__})
-        return GaitSample(**{f: getattr(self._cache, f)[k]
-                             for f in GaitSample.__dataclass_fields__})
+                for f in fields})
+            for f in fields:
+                getattr(self._cache, f).setflags(write=False)
+        first, n = int(k[0]), k.size
+        if views and k[-1] - first == n - 1 and np.all(np.diff(k) == 1):
+            return GaitSample(**{f: getattr(self._cache, f)[first:first + n] for f in fields})
+        return GaitSample(**{f: getattr(self._cache, f)[k] for f in fields})
 
     def _sample(self, times: np.ndarray) -> GaitSample:
         """:meth:`sample` computed from the phases."""
         N = times.size
-        out = {name: np.zeros(shape) for name, shape in (
-            ("state", N), ("step", N), ("stance_side", N), ("zmp", (N, 2)),
-            ("zmp_lower", (N, 2)), ("zmp_upper", (N, 2)), ("hip", (N, 2)),
-            ("feet", (N, 2, 3)), ("foot_yaws", (N, 2)))}
-        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
-        for k in np.unique(index):
-            phase, sel = self.phases[k], index == k
+        state, step, stance_side = (np.zeros(N, dtype=int) for _ in range(3))
+        zmp, zmp_lower, zmp_upper, hip = (np.zeros((N, 2)) for _ in range(4))
+        feet, foot_yaws = np.zeros((N, 2, 3)), np.zeros((N, 2))
+        for k, sel in self._runs(times):
+            phase = self.phases[k]
+            stance, moving, p_stance, p_other, hip_c, swing = self._phase_constants(k)
             t = times[sel]
             lam = np.clip((t - phase.t_start) / phase.duration, 0.0, 1.0)[:, None]
-            out["state"][sel] = phase.state
-            out["step"][sel] = phase.step
-            out["stance_side"][sel] = side_index(phase.stance.side)
-            out["zmp"][sel] = (1 - lam) * phase.zmp_from + lam * phase.zmp_to
+            state[sel] = phase.state
+            step[sel] = phase.step
+            stance_side[sel] = stance
+            zmp[sel] = (1 - lam) * phase.zmp_from + lam * phase.zmp_to
             box = (1 - lam[:, :, None]) * phase.box_from + lam[:, :, None] * phase.box_to
-            out["zmp_lower"][sel], out["zmp_upper"][sel] = box[:, 0], box[:, 1]
-            out["hip"][sel] = self._hip(phase, t)
-            stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
-            out["feet"][sel, stance, :2] = phase.stance.position
-            out["foot_yaws"][sel, stance] = phase.stance.yaw
-            if phase.state is WalkState.SINGLE_SUPPORT:
-                out["feet"][sel, moving] = swing_trajectory(
-                    phase.other.position, phase.landing.position, self.foot.swing_height,
-                    lam[:, 0])
-                turn = float(wrap(phase.landing.yaw - phase.other.yaw))
-                out["foot_yaws"][sel, moving] = phase.other.yaw + smoothstep(lam[:, 0]) * turn
+            zmp_lower[sel], zmp_upper[sel] = box[:, 0], box[:, 1]
+            if isinstance(hip_c, tuple):  # eq. (3), as lipm_hip_segment has it
+                p_st, a, b, den, t0, tf = hip_c
+                tt = t[:, None]
+                numerator = (a * np.sinh((tt - t0) * self.omega)
+                             + b * np.sinh((tt - tf) * self.omega))
+                hip[sel] = p_st + numerator / den
             else:
-                out["feet"][sel, moving, :2] = phase.other.position
-                out["foot_yaws"][sel, moving] = phase.other.yaw
-        leg_masses = 0.5 * (out["feet"][:, :, :2] + out["hip"][:, None, :])
-        return GaitSample(times=times, leg_masses=leg_masses,
-                          **{k: (v.astype(int) if k in ("state", "step", "stance_side") else v)
-                             for k, v in out.items()})
-
-    def _hip(self, phase: Phase, t: np.ndarray) -> np.ndarray:
-        if phase.state not in (WalkState.SINGLE_SUPPORT, WalkState.DOUBLE_SUPPORT):
-            middle = 0.5 * (phase.stance.position + phase.other.position)
-            return np.broadcast_to(middle, (t.size, 2))
-        if phase.state is WalkState.SINGLE_SUPPORT:
-            t0, lift_off = phase.t_start, phase.other
-        else:
-            t0 = phase.t_start - self.timings.single_support_s
-            lift_off = self._lift_off(phase.step)
-        stance = phase.stance.position
-        return lipm_hip_segment(
-            t, t0, t0 + self.timings.step_s, stance,
-            0.5 * (stance + lift_off.position), 0.5 * (stance + phase.landing.position),
-            self.omega)
+                hip[sel] = hip_c
+            feet[sel, stance, :2] = p_stance
+            foot_yaws[sel, stance] = phase.stance.yaw
+            if swing is not None:  # swing_trajectory and swing_height, inline
+                start, travel, z0, z1, peak, turn = swing
+                s = lam[:, 0]
+                along = smoothstep(s)
+                feet[sel, moving, :2] = start + along[..., None] * travel
+                rising = z0 + smoothstep(np.minimum(2.0 * s, 1.0)) * (peak - z0)
+                falling = peak + smoothstep(np.maximum(2.0 * s - 1.0, 0.0)) * (z1 - peak)
+                feet[sel, moving, 2] = np.where(s <= 0.5, rising, falling)
+                foot_yaws[sel, moving] = phase.other.yaw + along * turn
+            else:
+                feet[sel, moving, :2] = p_other
+                foot_yaws[sel, moving] = phase.other.yaw
+        leg_masses = 0.5 * (feet[:, :, :2] + hip[:, None, :])
+        return GaitSample(times=times, state=state, step=step, stance_side=stance_side,
+                          zmp=zmp, zmp_lower=zmp_lower, zmp_upper=zmp_upper, hip=hip,
+                          feet=feet, foot_yaws=foot_yaws, leg_masses=leg_masses)
 
     def _lift_off(self, step: int) -> Footstep:
         """Where the swing foot of ``step`` lifted off."""

@@ -1,0 +1,168 @@
+"""The gait plan's fast paths give bit for bit what the plain computations give.
+
+Each reference here is the straightforward computation the plan used before it
+was made fast (one phase at a time through boolean masks, the swing and hip
+functions called per phase, the pair box by testing every bisection step).
+"""
+
+import numpy as np
+import pytest
+
+from walking.planar import wrap
+from walking.planning.footsteps import Footstep, Side, plan_footsteps_from_commands
+from walking.planning.gait import FootGeometry, GaitPlan, GaitSample, side_index
+from walking.planning.hip_reference import lipm_hip_segment
+from walking.planning.support import convex_hull, distance_outside, foot_corners
+from walking.planning.swing import smoothstep, swing_trajectory
+from walking.state_machine import PhaseTimings, WalkState
+
+
+def _turning_plan(turn=0.1, lateral=0.03, n=6):
+    left = Footstep(0.0, 0.0726, 0.0, Side.LEFT)
+    right = Footstep(0.0, -0.0726, 0.0, Side.RIGHT)
+    commands = np.array([[0.05, lateral, turn]] * n)
+    steps = plan_footsteps_from_commands(left, right, commands, 0.0726)
+    return GaitPlan(steps, PhaseTimings(0.4, 0.24, 0.16), FootGeometry(0.2, 0.1, 0.9, 0.04),
+                    0.509, t_start=0.2)
+
+
+def _reference_sample(plan: GaitPlan, times: np.ndarray) -> GaitSample:
+    N = times.size
+    out = {name: np.zeros(shape) for name, shape in (
+        ("state", N), ("step", N), ("stance_side", N), ("zmp", (N, 2)),
+        ("zmp_lower", (N, 2)), ("zmp_upper", (N, 2)), ("hip", (N, 2)),
+        ("feet", (N, 2, 3)), ("foot_yaws", (N, 2)))}
+    index = np.clip(np.searchsorted(plan.phase_starts, times + 1e-9, "right") - 1, 0, None)
+    for k in np.unique(index):
+        phase, sel = plan.phases[k], index == k
+        t = times[sel]
+        lam = np.clip((t - phase.t_start) / phase.duration, 0.0, 1.0)[:, None]
+        out["state"][sel] = phase.state
+        out["step"][sel] = phase.step
+        out["stance_side"][sel] = side_index(phase.stance.side)
+        out["zmp"][sel] = (1 - lam) * phase.zmp_from + lam * phase.zmp_to
+        box = (1 - lam[:, :, None]) * phase.box_from + lam[:, :, None] * phase.box_to
+        out["zmp_lower"][sel], out["zmp_upper"][sel] = box[:, 0], box[:, 1]
+        if phase.state in (WalkState.SINGLE_SUPPORT, WalkState.DOUBLE_SUPPORT):
+            if phase.state is WalkState.SINGLE_SUPPORT:
+                t0, lift_off = phase.t_start, phase.other
+            else:
+                t0 = phase.t_start - plan.timings.single_support_s
+                lift_off = plan._lift_off(phase.step)
+            stance = phase.stance.position
+            out["hip"][sel] = lipm_hip_segment(
+                t, t0, t0 + plan.timings.step_s, stance, 0.5 * (stance + lift_off.position),
+                0.5 * (stance + phase.landing.position), plan.omega)
+        else:
+            out["hip"][sel] = 0.5 * (phase.stance.position + phase.other.position)
+        stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
+        out["feet"][sel, stance, :2] = phase.stance.position
+        out["foot_yaws"][sel, stance] = phase.stance.yaw
+        if phase.state is WalkState.SINGLE_SUPPORT:
+            out["feet"][sel, moving] = swing_trajectory(
+                phase.other.position, phase.landing.position, plan.foot.swing_height, lam[:, 0])
+            turn = float(wrap(phase.landing.yaw - phase.other.yaw))
+            out["foot_yaws"][sel, moving] = phase.other.yaw + smoothstep(lam[:, 0]) * turn
+        else:
+            out["feet"][sel, moving, :2] = phase.other.position
+            out["foot_yaws"][sel, moving] = phase.other.yaw
+    leg_masses = 0.5 * (out["feet"][:, :, :2] + out["hip"][:, None, :])
+    return GaitSample(times=times, leg_masses=leg_masses,
+                      **{k: (v.astype(int) if k in ("state", "step", "stance_side") else v)
+                         for k, v in out.items()})
+
+
+def _reference_pair_box(plan: GaitPlan, a: Footstep, b: Footstep) -> np.ndarray:
+    boxes = np.stack([plan._box(a), plan._box(b)])
+    box = np.array([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+    f = plan.foot
+    hull = convex_hull(np.vstack([foot_corners(ft, f.length, f.width, f.zmp_scale)
+                                  for ft in (a, b)]))
+    center, half = box.mean(axis=0), 0.5 * (box[1] - box[0])
+
+    def inside(t: float) -> bool:
+        corners = center + t * half * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
+        return all(distance_outside(c, hull) <= 1e-12 for c in corners)
+
+    if inside(1.0):
+        return box
+    low, high = 0.0, 1.0
+    for _ in range(30):
+        low, high = (((low + high) / 2, high) if inside((low + high) / 2)
+                     else (low, (low + high) / 2))
+    return np.array([center - low * half, center + low * half])
+
+
+def _same(a: GaitSample, b: GaitSample) -> None:
+    for name in GaitSample.__dataclass_fields__:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype and x.shape == y.shape, name
+        assert x.tobytes() == y.tobytes(), name
+
+
+@pytest.mark.parametrize("turn", [0.0, 0.1, -0.3])
+def test_samples_equal_the_plain_computation_bit_for_bit(turn):
+    plan = _turning_plan(turn)
+    rng = np.random.default_rng(0)
+    end = plan.end_time + 0.5
+    for times in (np.linspace(0.0, end, 777), 0.013 + 0.004 * np.arange(5),
+                  rng.uniform(0.0, end, 50), np.array([plan.phases[3].t_start]),
+                  np.array([]), np.sort(rng.uniform(0.0, end, 9))):
+        _same(plan.sample(times), _reference_sample(plan, times))
+
+
+def test_grid_windows_are_read_only_views_equal_to_samples():
+    plan = _turning_plan(0.1)
+    plan.cache_on_grid(0.02)
+    times = 0.02 * np.arange(-1, 82) + 1.0
+    window, copy = plan.sample_window(times), plan.sample(times)
+    _same(window, copy)
+    assert not window.hip.flags.writeable and copy.hip.flags.writeable
+    with pytest.raises(ValueError):
+        window.feet[0, 0, 0] = 1.0
+
+
+def _pairs():
+    rng = np.random.default_rng(1)
+    for _ in range(300):
+        x, y, yaw = rng.uniform(-0.3, 0.3), rng.uniform(0.05, 0.25), rng.uniform(-1.5, 1.5)
+        a = Footstep(0.0, 0.0, rng.uniform(-0.6, 0.6), Side.LEFT)
+        yield a, Footstep(x, -y, yaw, Side.RIGHT)
+    yield Footstep(0.0, 0.1, 0.0, Side.LEFT), Footstep(0.0, -0.1, 0.0, Side.RIGHT)
+    yield Footstep(0.0, 0.0, 0.0, Side.LEFT), Footstep(0.0, 0.0, 0.0, Side.RIGHT)
+
+
+def test_pair_boxes_equal_the_plain_bisection_bit_for_bit():
+    plan = _turning_plan()
+    shrunk = 0
+    for a, b in _pairs():
+        fast, plain = plan._pair_box(a, b), _reference_pair_box(plan, a, b)
+        assert fast.tobytes() == plain.tobytes()
+        boxes = np.stack([plan._box(a), plan._box(b)])
+        bounding = np.array([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+        shrunk += not np.array_equal(plain, bounding)
+    assert shrunk > 100  # most pairs go through the bisection
+
+
+def test_phase_lookups_and_zmp_boxes_in_turned_frames_are_unchanged():
+    plan = _turning_plan(0.2)
+    times = np.linspace(-0.1, plan.end_time + 1.0, 501)
+    index = np.clip(np.searchsorted(plan.phase_starts, times + 1e-9, "right") - 1, 0, None)
+    assert [plan.phase_at(t) for t in times] == [plan.phases[k] for k in index]
+    for yaw in (0.0, 0.37, -1.2):
+        lower, upper = plan.zmp_boxes(times, yaw)
+        expected_lower, expected_upper = np.zeros_like(lower), np.zeros_like(upper)
+        for k in np.unique(index):
+            phase, sel = plan.phases[k], index == k
+            lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)[:, None]
+            boxes = []
+            for feet in phase.box_feet:
+                c, s = np.cos(yaw), np.sin(yaw)
+                turned = [Footstep(c * f.x + s * f.y, -s * f.x + c * f.y, f.yaw - yaw, f.side)
+                          for f in feet]
+                boxes.append(plan._box(turned[0]) if len(turned) == 1
+                             else _reference_pair_box(plan, *turned))
+            box = (1 - lam[:, :, None]) * boxes[0] + lam[:, :, None] * boxes[1]
+            expected_lower[sel], expected_upper[sel] = box[:, 0], box[:, 1]
+        assert lower.tobytes() == expected_lower.tobytes()
+        assert upper.tobytes() == expected_upper.tobytes()
