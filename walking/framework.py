@@ -42,7 +42,6 @@ The framework never imports a simulator or a recorder: it takes measurements and
 returns a command and a :class:`Telemetry` record of everything it computed.
 """
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -140,10 +139,13 @@ class Telemetry:
     mpc_frame_yaw: float
 
 
-def _turn(yaw: float, planes: np.ndarray) -> np.ndarray:
-    """Arrays whose first axis is the plane (x, y) turned by ``yaw`` [rad]."""
+def _turn(yaw: float, planes: np.ndarray, rotation: np.ndarray | None = None) -> np.ndarray:
+    """Arrays whose first axis is the plane (x, y) turned by ``yaw`` [rad] (by
+    ``rotation``, ``rot2(yaw)``, when given): ``np.tensordot(rot2(yaw), planes, 1)``,
+    the same product without its overhead."""
     a = np.asarray(planes, dtype=float)
-    return np.tensordot(rot2(yaw), a, axes=1)
+    R = rot2(yaw) if rotation is None else rotation
+    return np.dot(R, a.reshape(a.shape[0], -1)).reshape(a.shape)
 
 
 @dataclass(frozen=True)
@@ -184,7 +186,8 @@ class CycleSolution:
         solutions: Each plane's MPC solution.
         horizon: The plan sampled over the horizon (``time + dt ... + N_p dt``).
         feet: The commanded sole centres over the horizon, (N_p, 2, 2) [m]: the
-            plan's, with the swing foot's correction.
+            plan's, with the swing foot's correction (None for a strategy whose
+            ``uses_horizon`` is False).
         correction: The swing foot's correction within this cycle.
     """
 
@@ -199,7 +202,12 @@ class CycleSolution:
 
 
 class CommandStrategy(Protocol):
-    """How the model's solution becomes a backend's command (one per backend)."""
+    """How the model's solution becomes a backend's command (one per backend).
+
+    A strategy that reads nothing over the horizon (neither ``CycleSolution.feet``
+    nor the solutions' ``predicted_states``) may say so with a class attribute
+    ``uses_horizon = False``: the framework then computes neither (they are None).
+    """
 
     def command(self, cycle: CycleSolution) -> tuple[Any, np.ndarray]:
         """The backend's command, and the jerks it amounts to for the masses (left,
@@ -280,6 +288,8 @@ class WalkingFramework:
         plan.cache_on_grid(dt)  # the horizon is sampled on the control grid every cycle
         self.command = PlantCommand(model, plan, dt) if command is None else command
         self.mpc = WalkingMpc(model, dt, settings.mpc)
+        self._uses_horizon = bool(getattr(self.command, "uses_horizon", True))
+        self.mpc.predict_states = self._uses_horizon
         self.state_machine = WalkingStateMachine(plan.timings, plan.n_steps)
         self._walk_from = plan.phases[1].t_start if len(plan.phases) > 1 else np.inf
         self._bound = isinstance(model, BoundThreeMass)
@@ -301,6 +311,18 @@ class WalkingFramework:
         self._swing = SwingCorrection()
         self._landed_step = -1
         self._first = True
+        self._zmp_row = model.output_names.index("zmp")
+        self._no_offset = np.zeros((N + 1, 2))
+        self._no_offset.setflags(write=False)
+        self._unbounded = tuple(np.full(N, v) for v in (-np.inf, np.inf))
+        for a in self._unbounded:
+            a.setflags(write=False)
+        self._derived: tuple[str, ...] = ()
+        if self._bound:  # e of the bound legs depends on the plan alone: cached with it
+            self._gains = (model.foot_gain(0), model.foot_gain(1))
+            self._derived = (f"known_legs:{id(self)}",)
+            plan.add_derived(self._derived[0], lambda sample: model.known_legs(
+                sample.feet[:, :, :2], sample.foot_yaws, mean_yaw(sample.foot_yaws)))
 
     # --- planning -------------------------------------------------------------------
 
@@ -414,7 +436,7 @@ class WalkingFramework:
         self._land(time)
         phase = self.plan.phase_at(time)
         self.estimator.predict(self._executed)
-        sample = self.plan.sample(time + self._grid)
+        sample, derived = self.plan.window(time + self._grid, *self._derived)
         now, horizon = _split(sample, 1, self.settings.mpc.horizon)
         stance = int(now.stance_side[0])
         if stance != self._stance:  # touchdown: the legs swap roles
@@ -422,40 +444,56 @@ class WalkingFramework:
             self._stance = stance
         swing, remaining = self._swing_now(phase, time)
         heading = float(mean_yaw(now.foot_yaws[0]))
-        legs, offset, landing = self._known_legs(sample, phase.step, swing, remaining,
-                                                 heading)
+        to_mpc, to_plan = rot2(-heading), rot2(heading)  # the MPC's frame and back
+        footprint = (self._footprint(self.plan.footsteps[phase.step + 2], heading)
+                     if phase.step >= 0 else None)
+        legs, offset, landing = self._known_legs(sample, derived, phase.step, swing,
+                                                 remaining, heading, to_mpc, footprint)
         y = self._model_measurements(measured, offset[0])
         estimate = self.estimator.correct(y)
 
-        references = self._references(horizon, offset[1:], phase.step, phase.state, heading)
-        turned = _turn(-heading, estimate)  # the state in the MPC's frame
+        references, bounds = self._references(horizon, offset[1:], phase.step, phase.state,
+                                              heading, to_mpc, footprint)
+        turned = _turn(-heading, estimate, to_mpc)  # the state in the MPC's frame
         solved = [self.mpc.solve(p, turned[p], references[p],
                                  None if landing is None else landing[p])
                   for p in (0, 1)]
-        solutions = self._turned_back(solved, heading)
+        back, solutions = self._turned_back(solved, heading, to_plan)
         if landing is not None:
-            self._swing.target = _turn(heading, [s.landing for s in solved])
-        first_input = np.stack([s.first_input for s in solutions])
+            self._swing.target = _turn(heading, [s.landing for s in solved], to_plan)
+        first_input = back["first_input"].copy()
         correction = FootCorrection(swing, self._swing.state.copy(),
                                     self._swing.target.copy(), remaining)
-        feet_cmd = horizon.feet[:, :, :2] + correction.at(self._grid[2:-1])
+        feet_cmd = (horizon.feet[:, :, :2] + correction.at(self._grid[2:-1])
+                    if self._uses_horizon else None)
         command, mass_jerks = self.command.command(CycleSolution(
             time, self._stance, estimate, first_input, solutions, horizon, feet_cmd,
             correction))
         self._executed = first_input  # the waist follows the model's torso (or COM)
         if swing is not None:
             self._swing.advance(remaining, dt)
-        telemetry = self._telemetry(time, phase, now, y, estimate, references, solutions,
-                                    first_input, mass_jerks, legs, offset, heading)
+        telemetry = self._telemetry(time, phase, now, y, estimate, references, bounds,
+                                    back, solutions, first_input, mass_jerks, legs, offset,
+                                    heading, to_plan)
         return command, telemetry
 
     @staticmethod
-    def _turned_back(solved: list[MpcSolution], heading: float) -> list[MpcSolution]:
-        """Both planes' solutions from the MPC's frame back to the plan's."""
-        fields = ("jerks", "first_input", "predicted_outputs", "predicted_states")
-        back = {f: _turn(heading, np.stack([getattr(s, f) for s in solved])) for f in fields}
-        return [dataclasses.replace(s, **{f: back[f][p] for f in fields})
-                for p, s in enumerate(solved)]
+    def _turned_back(solved: list[MpcSolution], heading: float, rotation: np.ndarray
+                     ) -> tuple[dict[str, np.ndarray], list[MpcSolution]]:
+        """Both planes' solutions from the MPC's frame back to the plan's: the turned
+        arrays stacked by plane, and the solutions."""
+        fields = ["jerks", "first_input", "predicted_outputs"]
+        if solved[0].predicted_states is not None:
+            fields.append("predicted_states")
+        back = {f: _turn(heading, np.stack([getattr(s, f) for s in solved]), rotation)
+                for f in fields}
+        states = back.get("predicted_states", (None, None))
+        return back, [MpcSolution(
+            jerks=back["jerks"][p], first_input=back["first_input"][p],
+            predicted_outputs=back["predicted_outputs"][p], predicted_states=states[p],
+            slack=s.slack, found=s.found, iterations=s.iterations,
+            solve_time_s=s.solve_time_s, landing=s.landing)
+            for p, s in enumerate(solved)]
 
     def _swing_now(self, phase, time: float) -> tuple[int | None, float]:
         """The swinging foot (if a landing is decided) and the time to its landing."""
@@ -466,36 +504,37 @@ class WalkingFramework:
         remaining = phase.t_start + phase.duration - time
         return side_index(phase.other.side), float(max(remaining, 0.0))
 
-    def _known_legs(self, sample: GaitSample, step: int, swing: int | None, remaining: float,
-                    heading: float
+    def _known_legs(self, sample: GaitSample, derived: tuple[np.ndarray, ...], step: int,
+                    swing: int | None, remaining: float, heading: float,
+                    to_mpc: np.ndarray, footprint: np.ndarray | None
                     ) -> tuple[np.ndarray | None, np.ndarray, list[LandingDecision] | None]:
         """The bound legs over ``now, horizon``: their ``e`` (N_p + 1, 2, 2), the ZMP's
         known part (N_p + 1, 2), plan frame, and, when deciding, each plane's landing
-        decision in the MPC's frame (turned by ``heading``).
+        decision in the MPC's frame (turned by ``heading``, ``to_mpc`` its rotation).
 
         ``sample`` holds the plan one sample before now to one past the horizon
-        (central differences give ``e''``). Zero offsets for the other models.
+        (central differences give ``e''``), ``derived`` the plan's cached ``e`` of
+        those samples; ``footprint`` is :meth:`_footprint` of the landing foot. Zero
+        offsets for the other models.
         """
-        N = self.settings.mpc.horizon
         if not self._bound:
-            return None, np.zeros((N + 1, 2)), None
+            return None, self._no_offset, None
         dt = self.settings.control_dt
         model: BoundThreeMass = self.model
-        soles, yaws = sample.feet[:, :, :2], sample.foot_yaws
-        known = model.known_legs(soles, yaws, mean_yaw(yaws))
+        known = derived[0]  # model.known_legs(soles, yaws, mean_yaw(yaws)) of the sample
         known_acc = second_difference(known, dt)
         known = known[1:-1]
         offset = model.zmp_offset(known, known_acc)
         if swing is None:
             return known, offset, None
         ahead = self._grid[1:-1]  # now and the horizon's samples, from now
-        k, k_acc = model.foot_gain(swing)
+        k, k_acc = self._gains[swing]
         samples = int(round(remaining / dt))
         deciding = samples >= LANDING_MIN_SAMPLES
         if deciding:
             free, basis = min_jerk(self._swing.state, remaining, ahead)
             foot = free
-            free = _turn(-heading, np.moveaxis(free, 1, 0))  # (plane, N_p + 1, 3)
+            free = _turn(-heading, np.moveaxis(free, 1, 0), to_mpc)  # (plane, N_p + 1, 3)
         else:
             foot = self._swing.trajectory(remaining, ahead)
         offset = offset + k * foot[..., 0] - k_acc * foot[..., 2]
@@ -511,10 +550,10 @@ class WalkingFramework:
         other = 1 - swing
         other_acc = second_difference(feet[:, other], dt)
         w = k * basis[1:, 0] - k_acc * basis[1:, 2]
-        w += self.model.foot_gain(other)[0] * feet[2:-1, other]
-        w -= self.model.foot_gain(other)[1] * other_acc[1:]
+        w += self._gains[other][0] * feet[2:-1, other]
+        w -= self._gains[other][1] * other_acc[1:]
         gain = w - zmp[2:-1]
-        half = self._footprint(self.plan.footsteps[step + 2], heading)
+        half = footprint
         legs = 0.5 * np.stack([feet[2:-1, other], basis[1:, 0]])  # (stance, swing)
         decisions = [LandingDecision(
             samples=samples, zmp_gain=gain, leg_basis=legs,
@@ -531,22 +570,24 @@ class WalkingFramework:
         return 0.5 * (box[1] - box[0])
 
     def _references(self, horizon: GaitSample, offset: np.ndarray, step: int,
-                    state: WalkState, heading: float) -> list[PlaneReferences]:
+                    state: WalkState, heading: float, to_mpc: np.ndarray,
+                    footprint: np.ndarray | None
+                    ) -> tuple[list[PlaneReferences], tuple[np.ndarray, ...]]:
         """Each plane's references and bounds in the MPC's frame, the ZMP's less its
-        known part."""
-        zmp = _turn(-heading, (horizon.zmp - offset).T)  # (plane, N_p)
+        known part; and the ZMP bounds (lower, upper) and the known part, each (2,
+        N_p), MPC frame."""
+        shift = _turn(-heading, offset.T, to_mpc)  # the known part, in the MPC's frame
+        zmp = _turn(-heading, (horizon.zmp - offset).T, to_mpc)  # (plane, N_p)
         lower, upper = self.plan.zmp_boxes(horizon.times, heading)
-        lower = lower.T - _turn(-heading, offset.T)
-        upper = upper.T - _turn(-heading, offset.T)
+        lower = lower.T - shift
+        upper = upper.T - shift
         legs = None
         if self._free:  # the plan's leg masses, midway between each foot and the hip
-            legs = _turn(-heading, np.moveaxis(horizon.leg_masses, 2, 0))  # (plane, N, 2)
+            legs = _turn(-heading, np.moveaxis(horizon.leg_masses, 2, 0), to_mpc)
         return [self._plane_references(zmp[p], lower[p], upper[p],
                                        None if legs is None else legs[p], horizon, step,
-                                       state, self._footprint(self.plan.footsteps[step + 2],
-                                                              heading)[p]
-                                       if step >= 0 else 0.0)
-                for p in (0, 1)]
+                                       state, footprint[p] if step >= 0 else 0.0)
+                for p in (0, 1)], (lower, upper, shift)
 
     def _plane_references(
         self, zmp: np.ndarray, lower: np.ndarray, upper: np.ndarray, legs: np.ndarray | None,
@@ -558,8 +599,11 @@ class WalkingFramework:
             columns["stance"] = legs[:, self._stance]
             columns["swing"] = legs[:, 1 - self._stance]
         outputs = np.stack([columns[name] for name in self.model.output_names], axis=1)
-        swing_lower = np.full(outputs.shape[0], -np.inf)
-        swing_upper = np.full(outputs.shape[0], np.inf)
+        if "swing" not in columns:  # no swing output: nothing reads these bounds
+            swing_lower, swing_upper = self._unbounded
+        else:
+            swing_lower = np.full(outputs.shape[0], -np.inf)
+            swing_upper = np.full(outputs.shape[0], np.inf)
         if "swing" in columns and state is WalkState.SINGLE_SUPPORT:
             landing = np.flatnonzero((horizon.step == step)
                                      & (horizon.state == WalkState.DOUBLE_SUPPORT))
@@ -572,16 +616,16 @@ class WalkingFramework:
         return PlaneReferences(outputs=outputs, zmp_lower=lower, zmp_upper=upper,
                                swing_lower=swing_lower, swing_upper=swing_upper)
 
-    def _telemetry(self, time, phase, now, y, estimate, references, solutions,
-                   first_input, mass_jerks, legs, offset, heading) -> Telemetry:
+    def _telemetry(self, time, phase, now, y, estimate, references, bounds, back, solutions,
+                   first_input, mass_jerks, legs, offset, heading, to_plan) -> Telemetry:
         C = self.mpc.discrete.C_d
-        zmp_row = self.model.output_names.index("zmp")
+        zmp_row = self._zmp_row
         sol: list[MpcSolution] = solutions
-        predicted = np.stack([s.predicted_outputs for s in sol])
+        predicted = back["predicted_outputs"].copy()
         predicted[:, :, zmp_row] += offset[1:].T
-        plan_refs = _turn(heading, np.stack([r.outputs for r in references]))
+        plan_refs = _turn(heading, np.stack([r.outputs for r in references]), to_plan)
         plan_refs[:, :, zmp_row] += offset[1:].T
-        shift = _turn(-heading, offset[1:].T)  # the known part, in the MPC's frame
+        lower, upper, shift = bounds  # shift: the known part, in the MPC's frame
         positions = estimate[:, 0::3].T  # (n_masses, 2), model order
         if self._bound:
             leg = self.model.legs(positions[0][None], legs[:1])[0]  # (2, 2)
@@ -595,14 +639,14 @@ class WalkingFramework:
             time=time, state=phase.state, step=phase.step, stance_side=self._stance,
             measured=y, estimate=estimate.copy(),
             references=plan_refs,
-            zmp_lower=np.stack([r.zmp_lower for r in references]) + shift,
-            zmp_upper=np.stack([r.zmp_upper for r in references]) + shift,
+            zmp_lower=lower + shift,
+            zmp_upper=upper + shift,
             predicted_outputs=predicted,
             first_input=first_input, mass_jerks=mass_jerks,
             slack=np.array([s.slack for s in sol]),
             iterations=np.array([s.iterations for s in sol]),
             solve_time_s=np.array([s.solve_time_s for s in sol]),
-            zmp_reference=now.zmp[0], hip_reference=now.hip[0],
+            zmp_reference=now.zmp[0].copy(), hip_reference=now.hip[0].copy(),
             estimated_zmp=estimate @ C[zmp_row] + offset[0],
             estimated_masses=masses.copy(),
             zmp_offset=offset[0].copy(),

@@ -108,7 +108,8 @@ class MpcSolution:
         jerks: The N_c jerk moves, of shape (N_c, m) [m/s^3].
         first_input: The move applied now, of shape (m,) [m/s^3].
         predicted_outputs: Outputs over the horizon, of shape (N_p, p) [m].
-        predicted_states: States over the horizon, of shape (N_p, n).
+        predicted_states: States over the horizon, of shape (N_p, n); None when
+            the MPC does not predict them (``WalkingMpc.predict_states``).
         slack: The largest ZMP-constraint slack over the horizon [m] (0 for hard
             constraints).
         found: Whether the solver reported an optimal solution.
@@ -121,7 +122,7 @@ class MpcSolution:
     jerks: np.ndarray
     first_input: np.ndarray
     predicted_outputs: np.ndarray
-    predicted_states: np.ndarray
+    predicted_states: np.ndarray | None
     slack: float
     found: bool
     iterations: int
@@ -130,7 +131,15 @@ class MpcSolution:
 
 
 class WalkingMpc:
-    """Condensed MPC of a jerk-driven linear model, both planes, one QP each."""
+    """Condensed MPC of a jerk-driven linear model, both planes, one QP each.
+
+    Attributes:
+        predict_states: Whether solutions carry the predicted states (a caller
+            that reads only the inputs and outputs may turn it off: the states
+            are then not computed).
+    """
+
+    predict_states: bool = True
 
     def __init__(self, model: LinearModel, dt: float, settings: MpcSettings):
         """Condense the model and set up one persistent QP per plane.
@@ -173,6 +182,9 @@ class WalkingMpc:
                          slack_linear_weight=s.slack_linear_weight)
         self._backends = [make_backend(s.solver, qp) for _ in range(2)]
         self._landing_qps: dict[tuple[int, int], tuple[LandingDecision, object]] = {}
+        # With the ZMP the only output, its rows are Theta itself: the forced outputs
+        # are the forced ZMP (the same product of the same matrix).
+        self._outputs_are_zmp = p == 1 and np.array_equal(self._rows, pred.Theta)
 
     def _check_state(self, x0: np.ndarray) -> np.ndarray:
         x0 = np.asarray(x0, dtype=float)
@@ -210,13 +222,12 @@ class WalkingMpc:
         f = self._F_x @ x0 - self._F_r @ references.outputs.ravel()
         free = pred.Psi @ x0  # (N_p p,)
         zmp_free = free[self._zmp :: p]
-        lower = [references.zmp_lower - zmp_free]
-        upper = [references.zmp_upper - zmp_free]
+        lower = references.zmp_lower - zmp_free
+        upper = references.zmp_upper - zmp_free
         if self._swing is not None:
             swing_free = free[self._swing :: p]
-            lower.append(references.swing_lower - swing_free)
-            upper.append(references.swing_upper - swing_free)
-        lower, upper = np.concatenate(lower), np.concatenate(upper)
+            lower = np.concatenate([lower, references.swing_lower - swing_free])
+            upper = np.concatenate([upper, references.swing_upper - swing_free])
         if landing is None:
             backend = self._backends[plane]
         else:
@@ -233,13 +244,14 @@ class WalkingMpc:
         n = self._rows.shape[1]
         z, chosen = result.x[:n], (float(result.x[n]) if landing is not None else None)
         forced = self._rows[: self._n_zmp_rows] @ z
-        outputs = (free + pred.Theta @ z).reshape(-1, p)
+        outputs = (free + (forced if self._outputs_are_zmp else pred.Theta @ z)).reshape(-1, p)
         if landing is not None:
             forced = forced + landing.zmp_gain * chosen
             outputs[:, self._zmp] += landing.zmp_gain * chosen
         violation = np.maximum(forced - upper[: self._n_zmp_rows],
                                lower[: self._n_zmp_rows] - forced)
-        states = (pred.Phi @ x0 + pred.Gamma @ z).reshape(-1, self.model.state_dim)
+        states = ((pred.Phi @ x0 + pred.Gamma @ z).reshape(-1, self.model.state_dim)
+                  if self.predict_states else None)
         jerks = z.reshape(-1, self.model.input_dim)
         return MpcSolution(
             jerks=jerks,

@@ -23,7 +23,9 @@ phases come the references of Sect. 4.2-4.3 at any times:
 
 import bisect
 import struct
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -184,6 +186,16 @@ class GaitSample:
     leg_masses: np.ndarray
 
 
+class FeetSample(NamedTuple):
+    """The part of a :class:`GaitSample` a command of the feet needs (same meaning)."""
+
+    state: np.ndarray
+    stance_side: np.ndarray
+    zmp: np.ndarray
+    feet: np.ndarray
+    foot_yaws: np.ndarray
+
+
 class GaitPlan:
     """Footsteps in time: phases from the state machine, references on demand."""
 
@@ -219,6 +231,10 @@ class GaitPlan:
         self._set_starts()
         self._grid: float | None = None
         self._cache: GaitSample | None = None
+        # per cached sample, beside the cache: its phase index, its fraction of the
+        # phase, and whatever derived rows callers registered (add_derived)
+        self._rows: dict[str, np.ndarray] = {}
+        self._derive: dict[str, Callable[[GaitSample], np.ndarray]] = {}
         self._boxes: dict = {}  # (feet, frame yaw) -> box in that frame
 
     def _set_starts(self) -> None:
@@ -231,7 +247,18 @@ class GaitPlan:
         controller samples its horizon on that grid every cycle, so each grid
         time is computed once. Other times are computed as before."""
         check_positive(dt=dt)
-        self._grid, self._cache = float(dt), None
+        self._grid, self._cache, self._rows = float(dt), None, {}
+
+    def add_derived(self, name: str, derive: Callable[[GaitSample], np.ndarray]) -> None:
+        """Cache ``derive(samples)`` beside the grid samples (see :meth:`window`).
+
+        ``derive`` takes samples (N) and returns an array whose first axis is N, each
+        row computed from its own sample alone (so rows can be computed in any
+        batch and dropped with the samples a replan changes).
+        """
+        self._derive[name] = derive
+        self._rows = {}
+        self._cache = None
 
     def replace_footsteps(self, first: int, footsteps: list[Footstep]) -> None:
         """Replan: ``footsteps`` replace the plan's from index ``first`` on.
@@ -262,6 +289,7 @@ class GaitPlan:
             n = int(np.ceil(kept / self._grid - 1e-9)) if np.isfinite(kept) else None
             self._cache = GaitSample(**{f: getattr(self._cache, f)[:n]
                                         for f in GaitSample.__dataclass_fields__}) if n else None
+            self._rows = {k: v[:n] for k, v in self._rows.items()} if n else {}
 
     @property
     def phase_starts(self) -> np.ndarray:
@@ -394,8 +422,20 @@ class GaitPlan:
         robot's heading, where the feet are nearly aligned with its planes.
         """
         times = np.asarray(times, dtype=float)
+        index, lams = self._index_and_lam(times)
+        runs = self._runs(times, index)
+        if lams is not None:  # on the grid: every phase's boxes at once
+            ends = [[self._box_in(feet, yaw) for feet in self.phases[k].box_feet]
+                    for k, _ in runs]
+            which = np.zeros(times.size, dtype=int)
+            for j, (_, sel) in enumerate(runs):
+                which[sel] = j
+            start, end = np.array(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
+            lam = lams[:, None]
+            box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
+            return box[:, 0].copy(), box[:, 1].copy()
         lower, upper = np.zeros((times.size, 2)), np.zeros((times.size, 2))
-        for k, sel in self._runs(times):
+        for k, sel in runs:
             phase = self.phases[k]
             lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)[:, None]
             start, end = (self._box_in(feet, yaw) for feet in phase.box_feet)
@@ -432,9 +472,11 @@ class GaitPlan:
         """
         times = np.asarray(times, dtype=float)
         feet, zmp = np.zeros((times.size, 2)), np.zeros(times.size)
-        for k, sel in self._runs(times):
+        index, lams = self._index_and_lam(times)
+        for k, sel in self._runs(times, index):
             phase = self.phases[k]
-            lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
+            lam = (np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
+                   if lams is None else lams[sel])
             w_stance, w_other, w_landing = (float(i == footstep) for i in phase.indices)
             stance, moving = self._phase_constants(k)[:2]
             feet[sel, stance] = w_stance
@@ -458,10 +500,12 @@ class GaitPlan:
         """The phase in force at time ``t`` [s]."""
         return self.phases[max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)]
 
-    def _runs(self, times: np.ndarray) -> list[tuple[int, slice | np.ndarray]]:
-        """The phases ``times`` (N,) fall in, ascending, each with the samples in it
-        (a slice where the times are sorted, else a mask)."""
-        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
+    def _runs(self, times: np.ndarray, index: np.ndarray | None = None
+              ) -> list[tuple[int, slice | np.ndarray]]:
+        """The phases ``times`` (N,) fall in (``index``, if known), ascending, each
+        with the samples in it (a slice where the times are sorted, else a mask)."""
+        if index is None:
+            index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
         if index.size == 0:
             return []
         step = np.diff(index)
@@ -532,42 +576,108 @@ class GaitPlan:
         Args:
             times: Sample times, of shape (N,) [s].
         """
-        return self._sampled(times, views=False)
-
-    def sample_window(self, times: np.ndarray) -> GaitSample:
-        """:meth:`sample`, but where ``times`` are consecutive control-grid times the
-        arrays are read-only views of the plan's cache (no copy): for a controller
-        that samples its horizon every cycle and does not write into it."""
-        return self._sampled(times, views=True)
-
-    def _sampled(self, times: np.ndarray, views: bool) -> GaitSample:
         times = np.asarray(times, dtype=float)
-        if self._grid is not None and times.size:
-            k = np.rint(times / self._grid)
-            # np.allclose(k * grid, times, rtol=0, atol=1e-9), without its overhead
-            if k.min() >= 0 and np.abs(k * self._grid - times).max() <= 1e-9:
-                return self._on_grid(k.astype(int), views)
-        return self._sample(times)
+        k = self._grid_indices(times)
+        return self._sample(times) if k is None else self._on_grid(k)
 
-    def _on_grid(self, k: np.ndarray, views: bool = False) -> GaitSample:
-        """Samples at grid indices ``k`` (N,), from the cache (grown as needed)."""
+    def window(self, times: np.ndarray, *derived: str
+               ) -> tuple[GaitSample, tuple[np.ndarray, ...]]:
+        """:meth:`sample`, and the rows of the named :meth:`add_derived` arrays.
+
+        Where ``times`` are consecutive control-grid times the arrays are read-only
+        views of the plan's cache (no copy): for a controller that samples its
+        horizon every cycle and does not write into it. Elsewhere they are
+        computed as :meth:`sample` computes them.
+        """
+        times = np.asarray(times, dtype=float)
+        k = self._grid_indices(times)
+        if k is None:
+            sample = self._sample(times)
+            return sample, tuple(self._derive[name](sample) for name in derived)
+        span = self._grid_span(k)
+        if span is None:
+            return self._on_grid(k), tuple(self._rows[name][k] for name in derived)
+        self._on_grid(k, views=True)  # grows the cache
+        first, n = span
+        return (GaitSample(**{f: getattr(self._cache, f)[first:first + n]
+                              for f in GaitSample.__dataclass_fields__}),
+                tuple(self._rows[name][first:first + n] for name in derived))
+
+    def _grid_indices(self, times: np.ndarray) -> np.ndarray | None:
+        """Grid indices (N,) of ``times`` if all lie on the cached grid, else None."""
+        if self._grid is None or not times.size:
+            return None
+        k = np.rint(times / self._grid)
+        # np.allclose(k * grid, times, rtol=0, atol=1e-9), without its overhead
+        if k.min() >= 0 and np.abs(k * self._grid - times).max() <= 1e-9:
+            return k.astype(int)
+        return None
+
+    @staticmethod
+    def _grid_span(k: np.ndarray) -> tuple[int, int] | None:
+        """(first, n) when the grid indices ``k`` are consecutive, else None."""
+        first, n = int(k[0]), k.size
+        if k[-1] - first == n - 1 and (n < 3 or np.all(np.diff(k) == 1)):
+            return first, n
+        return None
+
+    def _on_grid(self, k: np.ndarray, views: bool = False) -> GaitSample | None:
+        """Samples at grid indices ``k`` (N,), from the cache (grown as needed);
+        None with ``views`` (the caller slices the grown cache)."""
         have = 0 if self._cache is None else self._cache.times.size
         need = int(k.max()) + 1
         fields = GaitSample.__dataclass_fields__
         if need > have:
             grown = self._sample(self._grid * np.arange(have, need + 256))  # 256 ahead
-            self._cache = grown if self._cache is None else GaitSample(**{
-                f: np.concatenate([getattr(self._cache, f), getattr(grown, f)])
-                for f in fields})
-            for f in fields:
-                getattr(self._cache, f).setflags(write=False)
-        first, n = int(k[0]), k.size
-        if views and k[-1] - first == n - 1 and np.all(np.diff(k) == 1):
-            return GaitSample(**{f: getattr(self._cache, f)[first:first + n] for f in fields})
+            rows = self._phase_rows(grown.times)
+            rows.update({name: derive(grown) for name, derive in self._derive.items()})
+            if self._cache is None:
+                self._cache, self._rows = grown, rows
+            else:
+                self._cache = GaitSample(**{
+                    f: np.concatenate([getattr(self._cache, f), getattr(grown, f)])
+                    for f in fields})
+                self._rows = {name: np.concatenate([self._rows[name], rows[name]])
+                              for name in rows}
+            for a in (*(getattr(self._cache, f) for f in fields), *self._rows.values()):
+                a.setflags(write=False)
+        if views:
+            return None
         return GaitSample(**{f: getattr(self._cache, f)[k] for f in fields})
 
-    def _sample(self, times: np.ndarray) -> GaitSample:
-        """:meth:`sample` computed from the phases."""
+    def _phase_rows(self, times: np.ndarray) -> dict[str, np.ndarray]:
+        """Each time's phase index and fraction of its phase (as the samplers have
+        them)."""
+        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
+        starts = self._starts[index]
+        durations = np.array([p.duration for p in self.phases])[index]
+        return {"_phase": index, "_lam": np.clip((times - starts) / durations, 0.0, 1.0)}
+
+    def _index_and_lam(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Phase index per time, and (on the grid) each one's fraction of its phase."""
+        k = self._grid_indices(times)
+        if k is not None:
+            self._on_grid(k, views=True)
+            span = self._grid_span(k)
+            if span is not None:
+                first, n = span
+                return (self._rows["_phase"][first:first + n],
+                        self._rows["_lam"][first:first + n])
+        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
+        return index, None
+
+    def sample_feet(self, times: np.ndarray) -> FeetSample:
+        """:meth:`sample`'s feet, their headings, the ZMP, the state and the support
+        foot alone (the rest is not computed)."""
+        times = np.asarray(times, dtype=float)
+        k = self._grid_indices(times)
+        if k is None:
+            return self._sample(times, feet_only=True)
+        s = self._on_grid(k)
+        return FeetSample(s.state, s.stance_side, s.zmp, s.feet, s.foot_yaws)
+
+    def _sample(self, times: np.ndarray, feet_only: bool = False) -> GaitSample | FeetSample:
+        """:meth:`sample` (or :meth:`sample_feet`) computed from the phases."""
         N = times.size
         state, step, stance_side = (np.zeros(N, dtype=int) for _ in range(3))
         zmp, zmp_lower, zmp_upper, hip = (np.zeros((N, 2)) for _ in range(4))
@@ -581,16 +691,10 @@ class GaitPlan:
             step[sel] = phase.step
             stance_side[sel] = stance
             zmp[sel] = (1 - lam) * phase.zmp_from + lam * phase.zmp_to
-            box = (1 - lam[:, :, None]) * phase.box_from + lam[:, :, None] * phase.box_to
-            zmp_lower[sel], zmp_upper[sel] = box[:, 0], box[:, 1]
-            if isinstance(hip_c, tuple):  # eq. (3), as lipm_hip_segment has it
-                p_st, a, b, den, t0, tf = hip_c
-                tt = t[:, None]
-                numerator = (a * np.sinh((tt - t0) * self.omega)
-                             + b * np.sinh((tt - tf) * self.omega))
-                hip[sel] = p_st + numerator / den
-            else:
-                hip[sel] = hip_c
+            if not feet_only:
+                box = (1 - lam[:, :, None]) * phase.box_from + lam[:, :, None] * phase.box_to
+                zmp_lower[sel], zmp_upper[sel] = box[:, 0], box[:, 1]
+                hip[sel] = self._hip(hip_c, t)
             feet[sel, stance, :2] = p_stance
             foot_yaws[sel, stance] = phase.stance.yaw
             if swing is not None:  # swing_trajectory and swing_height, inline
@@ -605,10 +709,21 @@ class GaitPlan:
             else:
                 feet[sel, moving, :2] = p_other
                 foot_yaws[sel, moving] = phase.other.yaw
+        if feet_only:
+            return FeetSample(state, stance_side, zmp, feet, foot_yaws)
         leg_masses = 0.5 * (feet[:, :, :2] + hip[:, None, :])
         return GaitSample(times=times, state=state, step=step, stance_side=stance_side,
                           zmp=zmp, zmp_lower=zmp_lower, zmp_upper=zmp_upper, hip=hip,
                           feet=feet, foot_yaws=foot_yaws, leg_masses=leg_masses)
+
+    def _hip(self, constants, t: np.ndarray) -> np.ndarray:
+        """The hip reference at times ``t`` (n,) of one phase, from its constants."""
+        if not isinstance(constants, tuple):
+            return constants  # standing between the feet
+        p_st, a, b, den, t0, tf = constants  # eq. (3), as lipm_hip_segment evaluates it
+        tt = t[:, None]
+        return p_st + (a * np.sinh((tt - t0) * self.omega)
+                       + b * np.sinh((tt - tf) * self.omega)) / den
 
     def _lift_off(self, step: int) -> Footstep:
         """Where the swing foot of ``step`` lifted off."""

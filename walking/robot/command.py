@@ -81,6 +81,9 @@ class PoseTargets:
 class WaistFeetCommand:
     """Command strategy of the humanoid backend (see the module docstring)."""
 
+    #: It reads the first input, the estimate and the swing's correction only.
+    uses_horizon = False
+
     def __init__(self, model: LinearModel, plan: GaitPlan, mass_map: MassMap, dt: float,
                  substeps: int = 5):
         """
@@ -107,7 +110,7 @@ class WaistFeetCommand:
                                + jerk * tau**3 / 6)  # (k, 2)
         self._torso = torso[-1].copy()
         times = cycle.time + self._tau
-        sample = self.plan.sample(times)
+        sample = self.plan.sample_feet(times)
         feet = sample.feet.copy()
         feet[:, :, :2] += cycle.correction.at(self._tau)  # where the MPC lands the swing
         yaws = sample.foot_yaws

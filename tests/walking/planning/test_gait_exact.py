@@ -114,12 +114,22 @@ def test_samples_equal_the_plain_computation_bit_for_bit(turn):
 def test_grid_windows_are_read_only_views_equal_to_samples():
     plan = _turning_plan(0.1)
     plan.cache_on_grid(0.02)
-    times = 0.02 * np.arange(-1, 82) + 1.0
-    window, copy = plan.sample_window(times), plan.sample(times)
-    _same(window, copy)
-    assert not window.hip.flags.writeable and copy.hip.flags.writeable
-    with pytest.raises(ValueError):
-        window.feet[0, 0, 0] = 1.0
+    plan.add_derived("double_hip", lambda sample: 2.0 * sample.hip)
+    for start in (1.0, 3.3, 0.0):
+        times = 0.02 * np.arange(-1, 82) + start
+        (window, (hips,)), copy = plan.window(times, "double_hip"), plan.sample(times)
+        _same(window, copy)
+        assert hips.tobytes() == (2.0 * copy.hip).tobytes()
+        assert copy.hip.flags.writeable
+        if start > 0:  # at 0 the window starts before the grid: computed
+            assert not window.hip.flags.writeable
+            with pytest.raises(ValueError):
+                window.feet[0, 0, 0] = 1.0
+    off, (hips,) = plan.window(np.array([1.001, 2.0]), "double_hip")  # computed
+    _same(off, _reference_sample(plan, np.array([1.001, 2.0])))
+    plan.replace_footsteps(5, plan.footsteps[5:])  # drops the samples after the replan
+    _same(plan.window(times, "double_hip")[0], _reference_sample(plan, 0.02 * np.arange(
+        -1, 82)))
 
 
 def _pairs():
@@ -144,9 +154,13 @@ def test_pair_boxes_equal_the_plain_bisection_bit_for_bit():
     assert shrunk > 100  # most pairs go through the bisection
 
 
-def test_phase_lookups_and_zmp_boxes_in_turned_frames_are_unchanged():
+@pytest.mark.parametrize("grid", [False, True])
+def test_phase_lookups_and_zmp_boxes_in_turned_frames_are_unchanged(grid):
     plan = _turning_plan(0.2)
     times = np.linspace(-0.1, plan.end_time + 1.0, 501)
+    if grid:
+        plan.cache_on_grid(0.02)
+        times = 0.02 * np.arange(0, int(plan.end_time / 0.02) + 50)
     index = np.clip(np.searchsorted(plan.phase_starts, times + 1e-9, "right") - 1, 0, None)
     assert [plan.phase_at(t) for t in times] == [plan.phases[k] for k in index]
     for yaw in (0.0, 0.37, -1.2):
@@ -166,3 +180,28 @@ def test_phase_lookups_and_zmp_boxes_in_turned_frames_are_unchanged():
             expected_lower[sel], expected_upper[sel] = box[:, 0], box[:, 1]
         assert lower.tobytes() == expected_lower.tobytes()
         assert upper.tobytes() == expected_upper.tobytes()
+    for footstep in (2, 4, 5):
+        feet, zmp = plan.shift_response(times, footstep)
+        expected_feet, expected_zmp = np.zeros_like(feet), np.zeros_like(zmp)
+        for k in np.unique(index):
+            phase, sel = plan.phases[k], index == k
+            lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
+            w_stance, w_other, w_landing = (float(i == footstep) for i in phase.indices)
+            stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
+            expected_feet[sel, stance] = w_stance
+            if phase.state is WalkState.SINGLE_SUPPORT:
+                s = smoothstep(lam)
+                expected_feet[sel, moving] = (1 - s) * w_other + s * w_landing
+                expected_zmp[sel] = w_stance
+            else:
+                expected_feet[sel, moving] = w_other
+                middle = 0.5 * (w_stance + w_other)
+                if phase.state is WalkState.INITIALIZE:
+                    expected_zmp[sel] = (1 - lam) * middle + lam * w_stance
+                elif phase.state is WalkState.DOUBLE_SUPPORT:
+                    to = middle if k == len(plan.phases) - 2 else w_other
+                    expected_zmp[sel] = (1 - lam) * w_stance + lam * to
+                else:
+                    expected_zmp[sel] = middle
+        assert feet.tobytes() == expected_feet.tobytes()
+        assert zmp.tobytes() == expected_zmp.tobytes()
