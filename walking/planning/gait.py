@@ -22,6 +22,7 @@ phases come the references of Sect. 4.2-4.3 at any times:
 """
 
 import bisect
+import math
 import struct
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -235,12 +236,16 @@ class GaitPlan:
         # phase, and whatever derived rows callers registered (add_derived)
         self._rows: dict[str, np.ndarray] = {}
         self._derive: dict[str, Callable[[GaitSample], np.ndarray]] = {}
-        self._boxes: dict = {}  # (feet, frame yaw) -> box in that frame
+        # (feet, frame yaw) -> box in that frame, keyed by the feet's hash: (hash,
+        # yaw) -> (feet, box), and (feet, yaw) -> box where two feet share a hash
+        self._boxes: dict = {}
+        self._box_collisions: dict = {}
 
     def _set_starts(self) -> None:
         self._starts = np.array([p.t_start for p in self.phases])
         self._start_list = self._starts.tolist()
         self._constants: dict[int, tuple] = {}  # phase index -> its sampling constants
+        self._feet_hashes: dict[int, tuple[int, int]] = {}  # phase index -> box feet's
 
     def cache_on_grid(self, dt: float) -> None:
         """Remember samples at multiples of ``dt`` [s] (the control period): a
@@ -425,7 +430,8 @@ class GaitPlan:
         index, lams = self._index_and_lam(times)
         runs = self._runs(times, index)
         if lams is not None:  # on the grid: every phase's boxes at once
-            ends = [[self._box_in(feet, yaw) for feet in self.phases[k].box_feet]
+            ends = [[self._box_in(feet, yaw, h) for feet, h in
+                     zip(self.phases[k].box_feet, self._box_feet_hashes(k), strict=True)]
                     for k, _ in runs]
             which = np.zeros(times.size, dtype=int)
             for j, (_, sel) in enumerate(runs):
@@ -443,19 +449,53 @@ class GaitPlan:
             lower[sel], upper[sel] = box[:, 0], box[:, 1]
         return lower, upper
 
-    def _box_in(self, feet: tuple[Footstep, ...], yaw: float) -> np.ndarray:
-        """The box of one foot or a pair, in the frame turned by ``yaw`` (cached)."""
-        key = (feet, round(float(yaw), 12))
-        box = self._boxes.get(key)
-        if box is None:
-            c, s = np.cos(yaw), np.sin(yaw)
-            turned = [Footstep(c * f.x + s * f.y, -s * f.x + c * f.y, f.yaw - yaw, f.side)
-                      for f in feet]
-            box = self._box(turned[0]) if len(turned) == 1 else self._pair_box(*turned)
-            if len(self._boxes) > 4096:  # a long walk turns through many frames
-                self._boxes.clear()
-            self._boxes[key] = box
+    def _box_feet_hashes(self, k: int) -> tuple[int, int]:
+        """The hashes of phase ``k``'s two ``box_feet`` (computed once per layout)."""
+        h = self._feet_hashes.get(k)
+        if h is None:
+            h = self._feet_hashes[k] = tuple(hash(f) for f in self.phases[k].box_feet)
+        return h
+
+    def _box_in(self, feet: tuple[Footstep, ...], yaw: float, h: int | None = None
+                ) -> np.ndarray:
+        """The box of one foot or a pair, in the frame turned by ``yaw``, cached by
+        (feet, yaw to 1e-12 rad): the first box computed for a key is kept. ``h`` is
+        ``hash(feet)``, if known."""
+        ry = round(float(yaw), 12)
+        h = hash(feet) if h is None else h
+        entry = self._boxes.get((h, ry))
+        if entry is not None:
+            if entry[0] is feet or entry[0] == feet:
+                return entry[1]
+            box = self._box_collisions.get((feet, ry))
+            if box is not None:
+                return box
+        c, s = math.cos(yaw), math.sin(yaw)  # libm's, as numpy's cos and sin are
+        if len(feet) == 1:
+            box = self._turned_box(feet[0], c, s, yaw)
+        else:
+            box = self._pair_box(*(Footstep(c * f.x + s * f.y, -s * f.x + c * f.y,
+                                            f.yaw - yaw, f.side) for f in feet))
+        if len(self._boxes) + len(self._box_collisions) > 4096:  # a long walk turns
+            self._boxes.clear()  # through many frames
+            self._box_collisions.clear()
+        if (h, ry) in self._boxes:
+            self._box_collisions[(feet, ry)] = box
+        else:
+            self._boxes[(h, ry)] = (feet, box)
         return box
+
+    def _turned_box(self, f: Footstep, c: float, s: float, yaw: float) -> np.ndarray:
+        """``self._box`` of the footstep ``f`` in the frame turned by ``yaw`` (cosine
+        ``c``, sine ``s``): inner_box's arithmetic on floats."""
+        x, y = c * f.x + s * f.y, -s * f.x + c * f.y
+        turned = f.yaw - yaw
+        g = self.foot
+        a, b = 0.5 * g.zmp_scale * g.length, 0.5 * g.zmp_scale * g.width
+        cos, sin = abs(math.cos(turned)), abs(math.sin(turned))
+        t = min(a / (a * cos + b * sin), b / (a * sin + b * cos))
+        ha, hb = t * a, t * b
+        return np.array([[x - ha, y - hb], [x + ha, y + hb]])
 
     def shift_response(self, times: np.ndarray, footstep: int) -> tuple[np.ndarray, np.ndarray]:
         """How the plan's samples move when footstep ``footstep`` moves by one metre
