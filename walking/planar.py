@@ -12,11 +12,16 @@ def rot2(yaw) -> np.ndarray:
     return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
 
 
-def rotate(yaw, v) -> np.ndarray:
-    """Planar vectors ``v`` (..., 2) turned by ``yaw`` (broadcast) [rad]."""
-    c, s = np.cos(yaw), np.sin(yaw)
+def rotate(yaw, v, cos_sin: tuple | None = None) -> np.ndarray:
+    """Planar vectors ``v`` (..., 2) turned by ``yaw`` (broadcast) [rad]; ``cos_sin``
+    is ``(np.cos(yaw), np.sin(yaw))`` where the caller has them."""
+    c, s = (np.cos(yaw), np.sin(yaw)) if cos_sin is None else cos_sin
     v = np.asarray(v, dtype=float)
-    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], -1)
+    x, y = v[..., 0], v[..., 1]
+    a, b = c * x - s * y, s * x + c * y
+    out = np.empty(np.shape(a) + (2,))
+    out[..., 0], out[..., 1] = a, b
+    return out
 
 
 def mean_yaw(yaws: np.ndarray) -> np.ndarray:

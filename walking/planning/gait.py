@@ -544,10 +544,19 @@ class GaitPlan:
               ) -> list[tuple[int, slice | np.ndarray]]:
         """The phases ``times`` (N,) fall in (``index``, if known), ascending, each
         with the samples in it (a slice where the times are sorted, else a mask)."""
+        if times.size == 0:
+            return []
+        if index is None and times.size <= 8:  # a few times: bisect beats numpy's overhead
+            found = [max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)
+                     for t in times.tolist()]
+            if all(a <= b for a, b in zip(found, found[1:], strict=False)):
+                cuts = [0, *(j for j in range(1, len(found)) if found[j] != found[j - 1]),
+                        len(found)]
+                return [(found[a], slice(a, b)) for a, b in zip(cuts[:-1], cuts[1:],
+                                                                strict=True)]
+            index = np.array(found)
         if index is None:
             index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
-        if index.size == 0:
-            return []
         step = np.diff(index)
         if not np.all(step >= 0):
             return [(int(k), index == k) for k in np.unique(index)]

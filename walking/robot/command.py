@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from walking.models.linear_model import LinearModel
-from walking.planar import mean_yaw, rotate
+from walking.planar import rotate
 from walking.planning.gait import GaitPlan
 from walking.robot.mass_map import MassMap
 from walking.state_machine import WalkState
@@ -96,6 +96,8 @@ class WaistFeetCommand:
         """
         self.model, self.plan, self.map = model, plan, mass_map
         self._tau = dt * np.arange(1, substeps + 1) / substeps
+        tau = self._tau[:, None]
+        self._powers = (tau, tau**2, tau**3)
         self._torso: np.ndarray | None = None
 
     def command(self, cycle) -> tuple[PoseTargets, np.ndarray]:
@@ -105,20 +107,23 @@ class WaistFeetCommand:
         jerk = cycle.first_input[:, ti]
         if self._torso is None:  # the first period starts from the estimate
             self._torso = state[:, 0].copy()
-        tau = self._tau[:, None]
-        torso = self._torso + (state[:, 1] * tau + state[:, 2] * tau**2 / 2
-                               + jerk * tau**3 / 6)  # (k, 2)
+        tau, tau2, tau3 = self._powers
+        torso = self._torso + (state[:, 1] * tau + state[:, 2] * tau2 / 2
+                               + jerk * tau3 / 6)  # (k, 2)
         self._torso = torso[-1].copy()
         times = cycle.time + self._tau
         sample = self.plan.sample_feet(times)
         feet = sample.feet.copy()
         feet[:, :, :2] += cycle.correction.at(self._tau)  # where the MPC lands the swing
         yaws = sample.foot_yaws
-        waist_yaw = mean_yaw(yaws)
+        cos_sin = np.cos(yaws), np.sin(yaws)
+        waist_yaw = np.arctan2(cos_sin[1].sum(-1), cos_sin[0].sum(-1))  # mean_yaw(yaws)
         g = self.map.geometry
-        waist = np.column_stack([torso - rotate(waist_yaw, self.map.torso_offset),
-                                 np.full(times.size, g.waist_height)])
-        targets = PoseTargets(times, waist, waist_yaw, g.ankles_of_soles(feet, yaws), yaws,
+        waist = np.empty((times.size, 3))
+        waist[:, :2] = torso - rotate(waist_yaw, self.map.torso_offset)
+        waist[:, 2] = g.waist_height
+        targets = PoseTargets(times, waist, waist_yaw,
+                              g.ankles_of_soles(feet, yaws, cos_sin), yaws,
                               feet, sample.zmp, sample.state == WalkState.SINGLE_SUPPORT,
                               sample.stance_side)
         return targets, self._mass_jerks(cycle)

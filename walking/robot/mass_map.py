@@ -47,10 +47,12 @@ class BodyGeometry:
     leg_masses: np.ndarray
     torso_mass: float
 
-    def ankles_of_soles(self, soles: np.ndarray, yaws: np.ndarray) -> np.ndarray:
-        """Ankle centres (..., 2, 3) for sole centres (..., 2, 3) and foot yaws (..., 2)."""
+    def ankles_of_soles(self, soles: np.ndarray, yaws: np.ndarray,
+                        cos_sin: tuple | None = None) -> np.ndarray:
+        """Ankle centres (..., 2, 3) for sole centres (..., 2, 3) and foot yaws (..., 2)
+        (``cos_sin``: their cosines and sines, where the caller has them)."""
         ankles = np.array(soles, dtype=float)
-        ankles[..., :2] -= rotate(yaws, self.sole_offsets)
+        ankles[..., :2] -= rotate(yaws, self.sole_offsets, cos_sin)
         ankles[..., 2] += self.ankle_height
         return ankles
 
