@@ -12,7 +12,7 @@ trial can log it.
 import numpy as np
 
 from walking.robot.command import PoseTargets
-from walking.robot.kinematics import RobotKinematics, solve_leg
+from walking.robot.kinematics import RobotKinematics, rotations, solve_targets
 from walking.robot.rotations import rot_x, rot_y, rot_z
 
 
@@ -28,6 +28,9 @@ def joint_targets(kin: RobotKinematics, targets: PoseTargets, base: np.ndarray,
                   waist_tilt: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, bool]:
     """Joint targets (k, n_joints) [rad] for each substep, and whether all were exact.
 
+    Every substep of both legs is solved at once (bit for bit :func:`solve_leg`
+    per substep and leg, as :func:`~walking.robot.kinematics.solve_legs`).
+
     Args:
         kin: The robot's legs.
         targets: Waist and feet targets (plan frame).
@@ -39,13 +42,14 @@ def joint_targets(kin: RobotKinematics, targets: PoseTargets, base: np.ndarray,
     k = targets.times.size
     q = np.tile(np.asarray(base, dtype=float), (k, 1))
     tilt = rot_y(waist_tilt[1]) @ rot_x(waist_tilt[0])
-    exact = True
-    for j in range(k):
-        R_w = rot_z(targets.waist_yaw[j]) @ tilt
-        for i, leg in enumerate(kin.legs):
-            relative = R_w.T @ (targets.ankles[j, i] - targets.waist[j])
-            foot = R_w.T @ rot_z(targets.foot_yaws[j, i])
-            sol = solve_leg(leg, relative, foot_rotation=foot)
-            q[j, leg.indices] = sol.q
-            exact = exact and sol.reachable and not sol.clipped
-    return q, exact
+    R_w = np.matmul(rotations(2, targets.waist_yaw), tilt)  # rot_z(yaw_j) @ tilt
+    R_wT = np.swapaxes(R_w, 1, 2)[:, None]  # (k, 1, 3, 3), for both legs
+    relative = np.matmul(R_wT, (targets.ankles - targets.waist[:, None])[..., None])[..., 0]
+    feet = np.matmul(R_wT, rotations(2, targets.foot_yaws))  # (k, leg, 3, 3)
+    legs = kin.legs
+    angles, clipped, reachable = solve_targets(
+        [legs[i] for i in range(len(legs)) for _ in range(k)],
+        np.swapaxes(relative, 0, 1).reshape(-1, 3), np.swapaxes(feet, 0, 1).reshape(-1, 3, 3))
+    for i, leg in enumerate(legs):
+        q[:, leg.indices] = angles[i * k:(i + 1) * k]
+    return q, bool(np.all(reachable & ~clipped))

@@ -177,12 +177,28 @@ def leg_fk(g: LegGeometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         g: The leg.
         q: Joint angles (6,) [rad] in chain order (``g.joints``).
     """
-    q1, q2, q3, q4, q5, q6 = np.asarray(q, dtype=float) * g.signs
-    R_hip = rot_y(q1) @ rot_x(q2) @ rot_z(q3)
-    R_shank = R_hip @ rot_y(q4)
+    q1, q2, q3, q4, q5, q6 = (np.asarray(q, dtype=float) * g.signs).tolist()
+    R_hip = _rot_y(q1) @ _rot_x(q2) @ _rot_z(q3)
+    R_shank = R_hip @ _rot_y(q4)
     ankle = g.hip + R_hip @ np.array([0.0, 0.0, -g.thigh]) + R_shank @ np.array(
         [0.0, 0.0, -g.shank])
-    return ankle, R_shank @ rot_x(q5) @ rot_y(q6)
+    return ankle, R_shank @ _rot_x(q5) @ _rot_y(q6)
+
+
+# rot_x, rot_y and rot_z on a float, entry for entry (libm's cos and sin are numpy's)
+def _rot_x(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _rot_y(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _rot_z(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def sole_to_ankle(g: LegGeometry, sole_position: np.ndarray,
@@ -228,6 +244,85 @@ def solve_leg(g: LegGeometry, ankle_position: np.ndarray, foot_yaw: float = 0.0,
     q = ((q + np.pi) % (2.0 * np.pi) - np.pi) * g.signs
     q_clipped = np.clip(q, g.lower, g.upper)
     return LegSolution(q_clipped, bool(np.any(q_clipped != q)), reachable)
+
+
+#: Per axis: the flat positions of (1, c, c, -s, s) in a rotation matrix.
+_ROTATION_ENTRIES = ((0, 4, 8, 5, 7), (4, 0, 8, 6, 2), (8, 0, 4, 1, 3))
+
+
+def rotations(axis: int, angles: np.ndarray) -> np.ndarray:
+    """Rotations (..., 3, 3) about x (0), y (1) or z (2) by ``angles`` (...) [rad]: the
+    matrices ``walking.robot.rotations.rot_x``/``rot_y``/``rot_z`` build, entry for
+    entry, for many angles at once."""
+    a = np.asarray(angles, dtype=float)
+    c, s = np.cos(a), np.sin(a)
+    one, i, j, minus, plus = _ROTATION_ENTRIES[axis]
+    R = np.zeros(a.shape + (9,))
+    R[..., one] = 1.0
+    R[..., i] = c
+    R[..., j] = c
+    R[..., minus] = -s
+    R[..., plus] = s
+    return R.reshape(a.shape + (3, 3))
+
+
+def solve_legs(g: LegGeometry, ankle_positions: np.ndarray, foot_rotations: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`solve_leg` for many targets of one leg at once, bit for bit.
+
+    Args:
+        g: The leg.
+        ankle_positions: Ankle centres (n, 3) in the waist frame [m].
+        foot_rotations: Foot rotations (n, 3, 3) in the waist frame.
+
+    Returns:
+        The angles (n, 6) in chain order, clipped to the limits; whether a joint
+        was clipped (n,); whether the target was within reach (n,).
+    """
+    return solve_targets([g] * len(foot_rotations), ankle_positions, foot_rotations)
+
+
+def solve_targets(legs: list[LegGeometry], ankle_positions: np.ndarray,
+                  foot_rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`solve_leg` of ``legs[k]`` for target k, all at once (see
+    :func:`solve_legs`): the matrix products are the same BLAS calls per target,
+    batched; the inverse trigonometry is libm's, as in :func:`solve_leg`."""
+    R_f = np.asarray(foot_rotations, dtype=float)
+    n = R_f.shape[0]
+    if n == 0:
+        return np.zeros((0, 6)), np.zeros(0, dtype=bool), np.zeros(0, dtype=bool)
+    hips = np.array([g.hip for g in legs])
+    # the hip seen from each foot frame
+    r = np.matmul(np.swapaxes(R_f, 1, 2),
+                  (hips - np.asarray(ankle_positions, dtype=float))[..., None])[..., 0]
+    rr = np.matmul(r[:, None, :], r[..., None])[:, 0, 0].tolist()  # r @ r (ddot) each
+    lower_chain, reachable = [], []
+    for k, (x, y, z) in enumerate(r.tolist()):
+        t, s = legs[k].thigh, legs[k].shank
+        cos_knee = (rr[k] - t * t - s * s) / (2.0 * t * s)
+        ok = -1.0 <= cos_knee <= 1.0
+        q4 = math.acos(min(max(cos_knee, -1.0), 1.0))
+        vx, vz = -t * math.sin(q4), s + t * math.cos(q4)
+        sin_roll = y / vz
+        reachable.append(ok and abs(sin_roll) <= 1.0)
+        q5 = math.asin(min(max(sin_roll, -1.0), 1.0))
+        q6 = math.atan2(vx, vz * math.cos(q5)) - math.atan2(x, z)
+        lower_chain.append((q4, q5, q6))
+    q456 = np.array(lower_chain)
+    R_hip = np.matmul(np.matmul(np.matmul(R_f, rotations(1, -q456[:, 2])),
+                                rotations(0, -q456[:, 1])), rotations(1, -q456[:, 0]))
+    q = np.array([(math.atan2(r02, r22), math.asin(min(max(-r12, -1.0), 1.0)),
+                   math.atan2(r10, r11), *lower)
+                  for (_, _, r02, r10, r11, r12, _, _, r22), lower
+                  in zip(R_hip.reshape(n, 9).tolist(), lower_chain, strict=True)])
+    if all(g is legs[0] for g in legs):
+        signs, low, high = legs[0].signs, legs[0].lower, legs[0].upper
+    else:
+        signs, low, high = (np.array([getattr(g, f) for g in legs])
+                            for f in ("signs", "lower", "upper"))
+    q = ((q + np.pi) % (2.0 * np.pi) - np.pi) * signs
+    q_clipped = np.clip(q, low, high)
+    return q_clipped, np.any(q_clipped != q, axis=1), np.array(reachable, dtype=bool)
 
 
 def leg_ik(g: LegGeometry, ankle_position: np.ndarray, foot_yaw: float = 0.0, *,

@@ -1,0 +1,102 @@
+"""The batched leg kinematics give bit for bit what the per-target functions give."""
+
+import numpy as np
+import pytest
+
+from walking.robot.command import PoseTargets
+from walking.robot.description import load_description
+from walking.robot.ik import joint_targets
+from walking.robot.kinematics import (
+    kinematics,
+    leg_fk,
+    rotations,
+    solve_leg,
+    solve_legs,
+    standing_pose,
+)
+from walking.robot.rotations import rot_x, rot_y, rot_z
+
+KIN = kinematics(load_description())
+
+
+def _loop_joint_targets(kin, targets, base, waist_tilt=(0.0, 0.0)):
+    """joint_targets as it was: one solve_leg per substep and leg."""
+    k = targets.times.size
+    q = np.tile(np.asarray(base, dtype=float), (k, 1))
+    tilt = rot_y(waist_tilt[1]) @ rot_x(waist_tilt[0])
+    exact = True
+    for j in range(k):
+        R_w = rot_z(targets.waist_yaw[j]) @ tilt
+        for i, leg in enumerate(kin.legs):
+            relative = R_w.T @ (targets.ankles[j, i] - targets.waist[j])
+            foot = R_w.T @ rot_z(targets.foot_yaws[j, i])
+            sol = solve_leg(leg, relative, foot_rotation=foot)
+            q[j, leg.indices] = sol.q
+            exact = exact and sol.reachable and not sol.clipped
+    return q, exact
+
+
+def test_rotations_are_the_single_rotations_entry_for_entry():
+    angles = np.random.default_rng(0).uniform(-4.0, 4.0, 500)
+    for axis, single in enumerate((rot_x, rot_y, rot_z)):
+        assert rotations(axis, angles).tobytes() == np.stack(
+            [single(a) for a in angles]).tobytes()
+
+
+@pytest.mark.parametrize("side", [0, 1])
+def test_solve_legs_is_solve_leg_for_every_target(side):
+    leg, rng = KIN.legs[side], np.random.default_rng(side)
+    n = 1500  # near and beyond reach, some past the joint limits
+    ankles = leg.hip + np.array([0.0, 0.0, -0.42]) + rng.normal(0.0, 0.08, (n, 3))
+    feet = np.stack([rot_z(a) @ rot_y(b) @ rot_x(c)
+                     for a, b, c in rng.uniform(-0.4, 0.4, (n, 3))])
+    q, clipped, reachable = solve_legs(leg, ankles, feet)
+    assert 0.1 < reachable.mean() < 0.9 and clipped.any()
+    for k in range(n):
+        sol = solve_leg(leg, ankles[k], foot_rotation=feet[k])
+        assert sol.q.tobytes() == q[k].tobytes()
+        assert (sol.clipped, sol.reachable) == (clipped[k], reachable[k])
+
+
+def _targets(rng, k, spread):
+    stand = standing_pose(KIN)
+    ankles = np.stack([leg_fk(leg, stand[leg.indices])[0] for leg in KIN.legs])
+    yaw = rng.uniform(-np.pi, np.pi)
+    waist = np.array([0.1, -0.2, 0.0]) + rng.normal(0.0, 0.01, (k, 3))
+    turn = rot_z(yaw)
+    feet = waist[:, None] + (ankles @ turn.T)[None] + rng.normal(0.0, spread, (k, 2, 3))
+    return PoseTargets(times=np.arange(k) * 0.004, waist=waist,
+                       waist_yaw=yaw + rng.normal(0.0, 0.05, k), ankles=feet,
+                       foot_yaws=yaw + rng.normal(0.0, 0.1, (k, 2)), soles=feet,
+                       zmp=np.zeros((k, 2)), single_support=np.zeros(k, dtype=bool),
+                       stance=np.zeros(k, dtype=int))
+
+
+@pytest.mark.parametrize("spread", [0.01, 0.1])
+def test_joint_targets_are_the_per_substep_solutions(spread):
+    rng, base = np.random.default_rng(3), standing_pose(KIN)
+    exact_seen = set()
+    for _ in range(60):
+        targets = _targets(rng, 5, spread)
+        tilt = tuple(rng.normal(0.0, 0.05, 2))
+        q, exact = joint_targets(KIN, targets, base, tilt)
+        q_loop, exact_loop = _loop_joint_targets(KIN, targets, base, tilt)
+        assert q.tobytes() == q_loop.tobytes() and exact == exact_loop
+        exact_seen.add(exact)
+    assert exact_seen == ({True} if spread < 0.05 else {False})  # clipped ones too
+
+
+def test_leg_fk_builds_the_rotations_of_rotations_py():
+    """leg_fk's own rotation builders give rot_x/rot_y/rot_z's matrices."""
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        q = standing_pose(KIN) + rng.normal(0.0, 0.3, KIN.n_joints)
+        for leg in KIN.legs:
+            q1, q2, q3, q4, q5, q6 = q[leg.indices] * leg.signs
+            R_hip = rot_y(q1) @ rot_x(q2) @ rot_z(q3)
+            R_shank = R_hip @ rot_y(q4)
+            ankle = leg.hip + R_hip @ np.array([0.0, 0.0, -leg.thigh]) + R_shank @ np.array(
+                [0.0, 0.0, -leg.shank])
+            got_ankle, got_foot = leg_fk(leg, q[leg.indices])
+            assert got_ankle.tobytes() == ankle.tobytes()
+            assert got_foot.tobytes() == (R_shank @ rot_x(q5) @ rot_y(q6)).tobytes()
