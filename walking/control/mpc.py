@@ -130,6 +130,19 @@ class MpcSolution:
     landing: float | None = None
 
 
+def _appended(a: np.ndarray, value: float) -> np.ndarray:
+    """``np.append(a, value)`` for a 1-D ``a`` and a number."""
+    out = np.empty(a.size + 1)
+    out[:-1] = a
+    out[-1] = value
+    return out
+
+
+def _equal(a: np.ndarray, b: np.ndarray) -> bool:
+    """``np.array_equal(a, b)`` for arrays, without its conversions."""
+    return a.shape == b.shape and bool((a == b).all())
+
+
 class WalkingMpc:
     """Condensed MPC of a jerk-driven linear model, both planes, one QP each.
 
@@ -185,6 +198,8 @@ class WalkingMpc:
         # With the ZMP the only output, its rows are Theta itself: the forced outputs
         # are the forced ZMP (the same product of the same matrix).
         self._outputs_are_zmp = p == 1 and np.array_equal(self._rows, pred.Theta)
+        self._zmp_weight = s.weights.zmp
+        self._leg_weights = np.array([s.weights.stance, s.weights.swing])
 
     def _check_state(self, x0: np.ndarray) -> np.ndarray:
         x0 = np.asarray(x0, dtype=float)
@@ -232,12 +247,13 @@ class WalkingMpc:
             backend = self._backends[plane]
         else:
             backend = self._landing_backend(plane, landing)
-            w = self.settings.weights
-            legs = np.array([w.stance, w.swing])
-            f = np.append(f, w.zmp * landing.zmp_gain @ (zmp_free - references.outputs[:, 0])
-                          + legs @ np.sum(landing.leg_basis * landing.leg_free, axis=1))
-            lower = np.append(lower, landing.lower)
-            upper = np.append(upper, landing.upper)
+            gain = landing.zmp_gain
+            # the QP's rows and linear term with D's appended (np.append, preallocated)
+            f = _appended(f, self._zmp_weight * gain @ (zmp_free - references.outputs[:, 0])
+                          + self._leg_weights @ np.sum(landing.leg_basis * landing.leg_free,
+                                                       axis=1))
+            lower = _appended(lower, landing.lower)
+            upper = _appended(upper, landing.upper)
         result = backend.solve(f, lower, upper)
         if not result.found:
             raise SolverError(f"{backend.name} found no solution for plane {plane}")
@@ -246,8 +262,9 @@ class WalkingMpc:
         forced = self._rows[: self._n_zmp_rows] @ z
         outputs = (free + (forced if self._outputs_are_zmp else pred.Theta @ z)).reshape(-1, p)
         if landing is not None:
-            forced = forced + landing.zmp_gain * chosen
-            outputs[:, self._zmp] += landing.zmp_gain * chosen
+            moved = landing.zmp_gain * chosen
+            forced = forced + moved
+            outputs[:, self._zmp] += moved
         violation = np.maximum(forced - upper[: self._n_zmp_rows],
                                lower[: self._n_zmp_rows] - forced)
         states = ((pred.Phi @ x0 + pred.Gamma @ z).reshape(-1, self.model.state_dim)
@@ -276,8 +293,8 @@ class WalkingMpc:
             raise SolverError("a landing decision needs a model whose only output is the ZMP")
         key = (plane, landing.samples)
         cached = self._landing_qps.get(key)
-        if cached is not None and np.array_equal(cached[0].zmp_gain, landing.zmp_gain) \
-                and np.array_equal(cached[0].leg_basis, landing.leg_basis):
+        if cached is not None and _equal(cached[0].zmp_gain, landing.zmp_gain) \
+                and _equal(cached[0].leg_basis, landing.leg_basis):
             return cached[1]
         s, w = self.settings, self.settings.weights
         g, b = landing.zmp_gain, landing.leg_basis
