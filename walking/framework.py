@@ -42,6 +42,7 @@ The framework never imports a simulator or a recorder: it takes measurements and
 returns a command and a :class:`Telemetry` record of everything it computed.
 """
 
+import math
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -57,7 +58,6 @@ from walking.models.linear_model import LinearModel
 from walking.planar import mean_yaw, rot2
 from walking.planning.footsteps import Footstep
 from walking.planning.gait import GaitPlan, GaitSample, side_index
-from walking.planning.support import inner_box
 from walking.state_machine import WalkingStateMachine, WalkState
 
 #: The landing is decided (and eq. (11)'s box imposed) only while at least this
@@ -252,11 +252,15 @@ class PlantCommand:
         return jerks, jerks
 
 
-def _split(sample: GaitSample, k: int, n: int) -> tuple[GaitSample, GaitSample]:
-    """Sample ``k`` (now) and the ``n`` after it (the horizon), as two samples."""
-    fields = GaitSample.__dataclass_fields__
-    return (GaitSample(**{f: getattr(sample, f)[k:k + 1] for f in fields}),
-            GaitSample(**{f: getattr(sample, f)[k + 1:k + 1 + n] for f in fields}))
+def _after(sample: GaitSample, k: int, n: int) -> GaitSample:
+    """The ``n`` samples after sample ``k`` (the horizon)."""
+    return GaitSample(**{f: getattr(sample, f)[k + 1:k + 1 + n]
+                         for f in GaitSample.__dataclass_fields__})
+
+
+def _heading(sample: GaitSample) -> np.ndarray:
+    """The plan's heading at each sample, (N,) [rad]: the mean of the feet's."""
+    return mean_yaw(sample.foot_yaws)
 
 
 class WalkingFramework:
@@ -317,11 +321,14 @@ class WalkingFramework:
         self._unbounded = tuple(np.full(N, v) for v in (-np.inf, np.inf))
         for a in self._unbounded:
             a.setflags(write=False)
-        self._derived: tuple[str, ...] = ()
-        if self._bound:  # e of the bound legs depends on the plan alone: cached with it
+        # what depends on the plan alone is cached with it: the heading, and e of
+        # the bound legs
+        self._derived: tuple[str, ...] = ("heading",)
+        plan.add_derived("heading", _heading)
+        if self._bound:
             self._gains = (model.foot_gain(0), model.foot_gain(1))
-            self._derived = (f"known_legs:{id(self)}",)
-            plan.add_derived(self._derived[0], lambda sample: model.known_legs(
+            self._derived += (f"known_legs:{id(self)}",)
+            plan.add_derived(self._derived[1], lambda sample: model.known_legs(
                 sample.feet[:, :, :2], sample.foot_yaws, mean_yaw(sample.foot_yaws)))
 
     # --- planning -------------------------------------------------------------------
@@ -436,14 +443,14 @@ class WalkingFramework:
         self._land(time)
         phase = self.plan.phase_at(time)
         self.estimator.predict(self._executed)
-        sample, derived = self.plan.window(time + self._grid, *self._derived)
-        now, horizon = _split(sample, 1, self.settings.mpc.horizon)
-        stance = int(now.stance_side[0])
+        sample, (headings, *derived) = self.plan.window(time + self._grid, *self._derived)
+        horizon = _after(sample, 1, self.settings.mpc.horizon)
+        stance = int(sample.stance_side[1])  # sample 1 is now
         if stance != self._stance:  # touchdown: the legs swap roles
             self.estimator.permute(self.model.swap_legs())
             self._stance = stance
         swing, remaining = self._swing_now(phase, time)
-        heading = float(mean_yaw(now.foot_yaws[0]))
+        heading = float(headings[1])  # mean_yaw(now's foot yaws)
         to_mpc, to_plan = rot2(-heading), rot2(heading)  # the MPC's frame and back
         footprint = (self._footprint(self.plan.footsteps[phase.step + 2], heading)
                      if phase.step >= 0 else None)
@@ -472,7 +479,7 @@ class WalkingFramework:
         self._executed = first_input  # the waist follows the model's torso (or COM)
         if swing is not None:
             self._swing.advance(remaining, dt)
-        telemetry = self._telemetry(time, phase, now, y, estimate, references, bounds,
+        telemetry = self._telemetry(time, phase, sample, y, estimate, references, bounds,
                                     back, solutions, first_input, mass_jerks, legs, offset,
                                     heading, to_plan)
         return command, telemetry
@@ -564,10 +571,16 @@ class WalkingFramework:
 
     def _footprint(self, foot: Footstep, heading: float) -> np.ndarray:
         """Half-sizes (2,) [m] of eq. (11)'s box in the MPC's frame: the foot's centre
-        lands on its planned footprint (the axis-aligned box inside the sole)."""
-        turned = Footstep(0.0, 0.0, foot.yaw - heading, foot.side)
-        box = inner_box(turned, self.plan.foot.length, self.plan.foot.width)
-        return 0.5 * (box[1] - box[0])
+        lands on its planned footprint (the axis-aligned box inside the sole).
+
+        That is ``0.5 (box[1] - box[0])`` of ``inner_box`` of the foot turned by
+        ``-heading`` about its centre, which is exactly its half sizes ``(t a, t
+        b)``, computed here on floats (libm's cos and sin are numpy's)."""
+        a, b = 0.5 * 1.0 * self.plan.foot.length, 0.5 * 1.0 * self.plan.foot.width
+        yaw = foot.yaw - heading
+        c, s = abs(math.cos(yaw)), abs(math.sin(yaw))
+        t = min(a / (a * c + b * s), b / (a * s + b * c))
+        return np.array([t * a, t * b])
 
     def _references(self, horizon: GaitSample, offset: np.ndarray, step: int,
                     state: WalkState, heading: float, to_mpc: np.ndarray,
@@ -616,8 +629,10 @@ class WalkingFramework:
         return PlaneReferences(outputs=outputs, zmp_lower=lower, zmp_upper=upper,
                                swing_lower=swing_lower, swing_upper=swing_upper)
 
-    def _telemetry(self, time, phase, now, y, estimate, references, bounds, back, solutions,
-                   first_input, mass_jerks, legs, offset, heading, to_plan) -> Telemetry:
+    def _telemetry(self, time, phase, sample, y, estimate, references, bounds, back,
+                   solutions, first_input, mass_jerks, legs, offset, heading,
+                   to_plan) -> Telemetry:
+        """The cycle's telemetry (``sample``: the plan from one sample before now)."""
         C = self.mpc.discrete.C_d
         zmp_row = self._zmp_row
         sol: list[MpcSolution] = solutions
@@ -646,7 +661,7 @@ class WalkingFramework:
             slack=np.array([s.slack for s in sol]),
             iterations=np.array([s.iterations for s in sol]),
             solve_time_s=np.array([s.solve_time_s for s in sol]),
-            zmp_reference=now.zmp[0].copy(), hip_reference=now.hip[0].copy(),
+            zmp_reference=sample.zmp[1].copy(), hip_reference=sample.hip[1].copy(),
             estimated_zmp=estimate @ C[zmp_row] + offset[0],
             estimated_masses=masses.copy(),
             zmp_offset=offset[0].copy(),

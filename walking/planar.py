@@ -3,11 +3,16 @@
 Angles are yaws about the vertical [rad]; vectors are ground-plane (x, y) [m].
 """
 
+import math
+
 import numpy as np
 
 
 def rot2(yaw) -> np.ndarray:
     """Planar rotation matrices for yaw angles of shape (...), shape (..., 2, 2)."""
+    if isinstance(yaw, float):  # one angle: libm's cos and sin, which are numpy's
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([[c, -s], [s, c]])
     c, s = np.cos(yaw), np.sin(yaw)
     return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
 

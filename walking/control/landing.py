@@ -26,6 +26,11 @@ import numpy as np
 
 from walking.exceptions import ModelDefinitionError
 
+_EXPONENTS = np.arange(6)
+_D1 = _EXPONENTS[1:]  # d/ds of s^k: k s^(k-1)
+_D2 = _EXPONENTS[2:] * (_EXPONENTS[2:] - 1)
+_BASIS = np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])  # 10 s^3 - 15 s^4 + 6 s^5
+
 
 def min_jerk(state: np.ndarray, duration: float, times: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray]:
@@ -45,24 +50,26 @@ def min_jerk(state: np.ndarray, duration: float, times: np.ndarray
     T = float(duration)
     t = np.asarray(times, dtype=float)
     s = np.clip(t / T, 0.0, 1.0)
-    p0, v0, a0 = (np.asarray(state, dtype=float)[:, k] for k in range(3))
     # d(s) = sum_k c_k s^k; the first three fit the present state, the last three
-    # land at rest on 0 (the free part) or rise from rest to 1 (the basis).
-    c = np.stack([p0, v0 * T, 0.5 * a0 * T**2,
-                  -10 * p0 - 6 * v0 * T - 1.5 * a0 * T**2,
-                  15 * p0 + 8 * v0 * T + 1.5 * a0 * T**2,
-                  -6 * p0 - 3 * v0 * T - 0.5 * a0 * T**2])  # (6, 2)
-    b = np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])
-    powers = s[:, None] ** np.arange(6)  # (n, 6)
-    k = np.arange(6)
+    # land at rest on 0 (the free part) or rise from rest to 1 (the basis). The
+    # coefficients per plane, on floats (the same operations as on arrays).
+    T2 = T**2
+    columns = [(p0, v0 * T, 0.5 * a0 * T2,
+                -10 * p0 - 6 * v0 * T - 1.5 * a0 * T2,
+                15 * p0 + 8 * v0 * T + 1.5 * a0 * T2,
+                -6 * p0 - 3 * v0 * T - 0.5 * a0 * T2)
+               for p0, v0, a0 in np.asarray(state, dtype=float)[:, :3].tolist()]
+    c = np.array(columns).T.copy()  # (6, 2), C order like np.stack's
+    powers = s[:, None] ** _EXPONENTS  # (n, 6)
     d1 = np.zeros_like(powers)
-    d1[:, 1:] = k[1:] * powers[:, :-1] / T
+    d1[:, 1:] = _D1 * powers[:, :-1] / T
     d2 = np.zeros_like(powers)
-    d2[:, 2:] = k[2:] * (k[2:] - 1) * powers[:, :-2] / T**2
+    d2[:, 2:] = _D2 * powers[:, :-2] / T2
     rest = t > T  # landed: no more motion
-    d1[rest], d2[rest] = 0.0, 0.0
+    if rest.any():
+        d1[rest], d2[rest] = 0.0, 0.0
     free = np.stack([powers @ c, d1 @ c, d2 @ c], axis=-1)  # (n, 2, 3)
-    basis = np.stack([powers @ b, d1 @ b, d2 @ b], axis=-1)  # (n, 3)
+    basis = np.stack([powers @ _BASIS, d1 @ _BASIS, d2 @ _BASIS], axis=-1)  # (n, 3)
     return free, basis
 
 

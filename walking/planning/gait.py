@@ -721,9 +721,57 @@ class GaitPlan:
         times = np.asarray(times, dtype=float)
         k = self._grid_indices(times)
         if k is None:
+            if times.size <= 8:
+                return self._few_feet(times)
             return self._sample(times, feet_only=True)
         s = self._on_grid(k)
         return FeetSample(s.state, s.stance_side, s.zmp, s.feet, s.foot_yaws)
+
+    def _few_feet(self, times: np.ndarray) -> FeetSample:
+        """:meth:`_sample` (``feet_only``) of a few times on floats: the same
+        operations, one time at a time (numpy's clip, minimum and maximum written
+        out, signed zeros included)."""
+        runs = self._runs(times)
+        if not all(isinstance(sel, slice) for _, sel in runs):  # unsorted times
+            return self._sample(times, feet_only=True)
+        state, stance_side, zmp, feet, foot_yaws = [], [], [], [], []
+        for k, sel in runs:
+            phase = self.phases[k]
+            stance, moving, p_stance, p_other, _, swing = self._phase_constants(k)
+            t0, duration = phase.t_start, phase.duration
+            (zf0, zf1), (zt0, zt1) = phase.zmp_from.tolist(), phase.zmp_to.tolist()
+            sx, sy = p_stance.tolist()
+            for t in times[sel].tolist():
+                lam = (t - t0) / duration
+                lam = 0.0 if lam < 0.0 else (1.0 if lam > 1.0 else lam)  # np.clip
+                state.append(phase.state)
+                stance_side.append(stance)
+                zmp.append(((1 - lam) * zf0 + lam * zt0, (1 - lam) * zf1 + lam * zt1))
+                foot, yaw = [None, None], [0.0, 0.0]
+                foot[stance], yaw[stance] = (sx, sy, 0.0), phase.stance.yaw
+                if swing is not None:
+                    start, travel, z0, z1, peak, turn = swing
+                    along = lam * lam * (3.0 - 2.0 * lam)  # smoothstep
+                    up = 2.0 * lam
+                    up = up if up < 1.0 else 1.0  # np.minimum
+                    down = 2.0 * lam - 1.0
+                    down = down if down > 0.0 else 0.0  # np.maximum
+                    if lam <= 0.5:
+                        z = z0 + up * up * (3.0 - 2.0 * up) * (peak - z0)
+                    else:
+                        z = peak + down * down * (3.0 - 2.0 * down) * (z1 - peak)
+                    foot[moving] = (start[0] + along * travel[0],
+                                    start[1] + along * travel[1], z)
+                    yaw[moving] = phase.other.yaw + along * turn
+                else:
+                    foot[moving] = (*p_other.tolist(), 0.0)
+                    yaw[moving] = phase.other.yaw
+                feet.append(foot)
+                foot_yaws.append(yaw)
+        return FeetSample(np.array(state, dtype=int), np.array(stance_side, dtype=int),
+                          np.array(zmp, dtype=float).reshape(-1, 2),
+                          np.array(feet, dtype=float).reshape(-1, 2, 3),
+                          np.array(foot_yaws, dtype=float).reshape(-1, 2))
 
     def _sample(self, times: np.ndarray, feet_only: bool = False) -> GaitSample | FeetSample:
         """:meth:`sample` (or :meth:`sample_feet`) computed from the phases."""

@@ -205,3 +205,20 @@ def test_phase_lookups_and_zmp_boxes_in_turned_frames_are_unchanged(grid):
                     expected_zmp[sel] = middle
         assert feet.tobytes() == expected_feet.tobytes()
         assert zmp.tobytes() == expected_zmp.tobytes()
+
+
+@pytest.mark.parametrize("turn", [0.0, 0.1, -0.3])
+def test_a_few_feet_sampled_on_floats_equal_the_plain_computation(turn):
+    plan = _turning_plan(turn)
+    starts = [p.t_start for p in plan.phases]
+    rng = np.random.default_rng(2)
+    cases = [t + 0.004 * np.arange(1, 6) for t in rng.uniform(-0.01, plan.end_time + 0.3, 300)]
+    for start in starts:  # at, just before and just after every phase boundary
+        cases += [start + np.array([-1e-9, -5e-10, 0.0, 5e-10, 1e-9]),
+                  start + np.array([-2e-9, 1e-12, 3e-9]), np.array([start])]
+    cases += [np.array([]), np.array([0.5, 0.2, 0.9]), np.array([plan.end_time + 5.0])]
+    for times in cases:
+        got, plain = plan.sample_feet(times), _reference_sample(plan, times)
+        for name in ("state", "stance_side", "zmp", "feet", "foot_yaws"):
+            x, y = getattr(got, name), getattr(plain, name)
+            assert x.dtype == y.dtype and x.tobytes() == y.tobytes(), (name, times)
