@@ -240,12 +240,16 @@ class GaitPlan:
         # yaw) -> (feet, box), and (feet, yaw) -> box where two feet share a hash
         self._boxes: dict = {}
         self._box_collisions: dict = {}
+        self._box_generation = 0  # counts the clearings of _boxes
 
     def _set_starts(self) -> None:
         self._starts = np.array([p.t_start for p in self.phases])
         self._start_list = self._starts.tolist()
         self._constants: dict[int, tuple] = {}  # phase index -> its sampling constants
         self._feet_hashes: dict[int, tuple[int, int]] = {}  # phase index -> box feet's
+        # (phase index, frame yaw) -> (_box_generation, its two boxes from _boxes):
+        # valid while _boxes keeps the entries they came from
+        self._phase_boxes: dict[tuple[int, float], tuple[int, np.ndarray]] = {}
 
     def cache_on_grid(self, dt: float) -> None:
         """Remember samples at multiples of ``dt`` [s] (the control period): a
@@ -428,18 +432,26 @@ class GaitPlan:
         """
         times = np.asarray(times, dtype=float)
         index, lams = self._index_and_lam(times)
-        runs = self._runs(times, index)
         if lams is not None:  # on the grid: every phase's boxes at once
-            ends = [[self._box_in(feet, yaw, h) for feet, h in
-                     zip(self.phases[k].box_feet, self._box_feet_hashes(k), strict=True)]
-                    for k, _ in runs]
-            which = np.zeros(times.size, dtype=int)
-            for j, (_, sel) in enumerate(runs):
-                which[sel] = j
-            start, end = np.array(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
+            phases, lengths = self._grid_runs(index)
+            ry = round(float(yaw), 12)
+            ends = []
+            for k in phases:
+                pair = self._phase_boxes.get((k, ry))
+                if pair is None or pair[0] != self._box_generation:
+                    pair = (self._box_generation, np.stack(
+                        [self._box_in(feet, yaw, h) for feet, h in
+                         zip(self.phases[k].box_feet, self._box_feet_hashes(k), strict=True)]))
+                    if len(self._phase_boxes) > 4096:
+                        self._phase_boxes.clear()
+                    self._phase_boxes[(k, ry)] = pair
+                ends.append(pair[1])
+            which = np.repeat(np.arange(len(phases)), lengths)
+            start, end = np.stack(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
             lam = lams[:, None]
             box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
             return box[:, 0].copy(), box[:, 1].copy()
+        runs = self._runs(times, index)
         lower, upper = np.zeros((times.size, 2)), np.zeros((times.size, 2))
         for k, sel in runs:
             phase = self.phases[k]
@@ -479,6 +491,8 @@ class GaitPlan:
         if len(self._boxes) + len(self._box_collisions) > 4096:  # a long walk turns
             self._boxes.clear()  # through many frames
             self._box_collisions.clear()
+            self._box_generation += 1
+            self._phase_boxes.clear()
         if (h, ry) in self._boxes:
             self._box_collisions[(feet, ry)] = box
         else:
@@ -702,8 +716,34 @@ class GaitPlan:
         durations = np.array([p.duration for p in self.phases])[index]
         return {"_phase": index, "_lam": np.clip((times - starts) / durations, 0.0, 1.0)}
 
+    def _cache_rows(self, times: np.ndarray) -> tuple[int, int] | None:
+        """(first, n) when ``times`` is a slice of the cached grid times (a window's
+        own times: the same memory), else None."""
+        cache = self._cache
+        if cache is None or times.ndim != 1 or times.strides != (8,) or not times.size:
+            return None
+        offset = (times.__array_interface__["data"][0]
+                  - cache.times.__array_interface__["data"][0])
+        first, rest = divmod(offset, 8)
+        if rest or first < 0 or first + times.size > cache.times.size:
+            return None
+        return first, times.size
+
+    @staticmethod
+    def _grid_runs(index: np.ndarray) -> tuple[list[int], list[int]]:
+        """The phases of sorted indices (N,) and how many samples each has."""
+        first, last = int(index[0]), int(index[-1])
+        bounds = np.searchsorted(index, np.arange(first, last + 2)).tolist()
+        runs = [(k, b - a) for k, a, b in zip(range(first, last + 1), bounds[:-1],
+                                              bounds[1:], strict=True) if b > a]
+        return [k for k, _ in runs], [n for _, n in runs]
+
     def _index_and_lam(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Phase index per time, and (on the grid) each one's fraction of its phase."""
+        rows = self._cache_rows(times)
+        if rows is not None and rows[0] + rows[1] <= self._rows["_phase"].size:
+            first, n = rows
+            return self._rows["_phase"][first:first + n], self._rows["_lam"][first:first + n]
         k = self._grid_indices(times)
         if k is not None:
             self._on_grid(k, views=True)
