@@ -13,6 +13,7 @@ Per-side arrays are ordered (left, right); positions are (x, y, z) [m].
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -52,13 +53,18 @@ class PlanFrame:
         return cls(np.asarray(ankle, dtype=float), np.asarray(planned_ankle, dtype=float),
                    planned_yaw - yaw_of(foot_rotation))
 
+    @cached_property
+    def _turn(self) -> np.ndarray:
+        """``rot_z(yaw)``, built once per frame."""
+        return rot_z(self.yaw)
+
     def point(self, x: np.ndarray) -> np.ndarray:
         """Points (..., 3) from source to plan coordinates."""
-        return self.target + (np.asarray(x, dtype=float) - self.anchor) @ rot_z(self.yaw).T
+        return self.target + (np.asarray(x, dtype=float) - self.anchor) @ self._turn.T
 
     def rotation(self, R: np.ndarray) -> np.ndarray:
         """Rotations (..., 3, 3) from source to plan coordinates."""
-        return rot_z(self.yaw) @ R
+        return self._turn @ R
 
 
 @dataclass(frozen=True)
@@ -127,7 +133,7 @@ def measure(kin: RobotKinematics, mass_map: MassMap, joint_positions: np.ndarray
     waist_yaw = yaw_of(waist_rotation)
     plan_ankles = frame.point(ankles)
     plan_feet = frame.rotation(feet)
-    foot_yaws = np.array([yaw_of(R) for R in plan_feet])
+    foot_yaws = np.arctan2(plan_feet[:, 1, 0], plan_feet[:, 0, 0])  # yaw_of of each
     hips = frame.point(g.hips @ Rw.T)
     legs = mass_map.leg_masses(plan_ankles, hips, foot_yaws)
     torso = waist[:2] + rotate(waist_yaw, mass_map.torso_offset)

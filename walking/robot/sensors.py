@@ -31,8 +31,8 @@ def foot_cop(force: np.ndarray, torque: np.ndarray, height: float) -> np.ndarray
         torque: Raw torque reading (3,) [N m] about the site.
         height: Height of the site above the sole [m].
     """
-    fx, fy, fz = force
-    tx, ty, _ = torque
+    fx, fy, fz = np.asarray(force, dtype=float).tolist()
+    tx, ty, _ = np.asarray(torque, dtype=float).tolist()
     return np.array([-(ty + height * fx) / fz, (tx - height * fy) / fz, -height])
 
 
