@@ -143,6 +143,11 @@ def _equal(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and bool((a == b).all())
 
 
+def _same_landing(a: LandingDecision, b: LandingDecision) -> bool:
+    """Whether two landing decisions pose the same QP (its Hessian and rows)."""
+    return _equal(a.zmp_gain, b.zmp_gain) and _equal(a.leg_basis, b.leg_basis)
+
+
 class WalkingMpc:
     """Condensed MPC of a jerk-driven linear model, both planes, one QP each.
 
@@ -194,7 +199,8 @@ class WalkingMpc:
                          slack_weight=s.slack_weight,
                          slack_linear_weight=s.slack_linear_weight)
         self._backends = [make_backend(s.solver, qp) for _ in range(2)]
-        self._landing_qps: dict[tuple[int, int], tuple[LandingDecision, object]] = {}
+        # (plane, samples to the landing) -> (decision, backend, QP structure)
+        self._landing_qps: dict[tuple[int, int], tuple[LandingDecision, object, QpStructure]] = {}
         # With the ZMP the only output, its rows are Theta itself: the forced outputs
         # are the forced ZMP (the same product of the same matrix).
         self._outputs_are_zmp = p == 1 and np.array_equal(self._rows, pred.Theta)
@@ -293,10 +299,15 @@ class WalkingMpc:
             raise SolverError("a landing decision needs a model whose only output is the ZMP")
         key = (plane, landing.samples)
         cached = self._landing_qps.get(key)
-        if cached is not None and _equal(cached[0].zmp_gain, landing.zmp_gain) \
-                and _equal(cached[0].leg_basis, landing.leg_basis):
+        if cached is not None and _same_landing(cached[0], landing):
             return cached[1]
         s, w = self.settings, self.settings.weights
+        other = self._landing_qps.get((1 - plane, landing.samples))
+        if other is not None and _same_landing(other[0], landing):  # the other plane's
+            qp = other[2]  # QP, built from the same gains (both planes share them)
+            backend = make_backend(s.solver, qp)
+            self._landing_qps[key] = (landing, backend, qp)
+            return backend
         g, b = landing.zmp_gain, landing.leg_basis
         theta = self._rows[: self._n_zmp_rows]  # the ZMP rows, (N_p, N_c m)
         n = theta.shape[1]
@@ -310,8 +321,8 @@ class WalkingMpc:
         rows[-1, n] = 1.0
         soft = np.zeros(rows.shape[0], dtype=bool)
         soft[: self._n_zmp_rows] = s.soft_zmp
-        backend = make_backend(s.solver, QpStructure(
-            H=H, A=rows, soft=soft, slack_weight=s.slack_weight,
-            slack_linear_weight=s.slack_linear_weight))
-        self._landing_qps[key] = (landing, backend)
+        qp = QpStructure(H=H, A=rows, soft=soft, slack_weight=s.slack_weight,
+                         slack_linear_weight=s.slack_linear_weight)
+        backend = make_backend(s.solver, qp)
+        self._landing_qps[key] = (landing, backend, qp)
         return backend
