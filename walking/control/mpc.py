@@ -201,6 +201,7 @@ class WalkingMpc:
         self._backends = [make_backend(s.solver, qp) for _ in range(2)]
         # (plane, samples to the landing) -> (decision, backend, QP structure)
         self._landing_qps: dict[tuple[int, int], tuple[LandingDecision, object, QpStructure]] = {}
+        self._landing_template: tuple[np.ndarray, ...] | None = None
         # With the ZMP the only output, its rows are Theta itself: the forced outputs
         # are the forced ZMP (the same product of the same matrix).
         self._outputs_are_zmp = p == 1 and np.array_equal(self._rows, pred.Theta)
@@ -311,16 +312,21 @@ class WalkingMpc:
         g, b = landing.zmp_gain, landing.leg_basis
         theta = self._rows[: self._n_zmp_rows]  # the ZMP rows, (N_p, N_c m)
         n = theta.shape[1]
-        H = np.zeros((n + 1, n + 1))
-        H[:n, :n] = self._H
+        if self._landing_template is None:  # what every landing QP has in common
+            H = np.zeros((n + 1, n + 1))
+            H[:n, :n] = self._H
+            rows = np.zeros((self._rows.shape[0] + 1, n + 1))
+            rows[:-1, :n] = self._rows
+            rows[-1, n] = 1.0
+            soft = np.zeros(rows.shape[0], dtype=bool)
+            soft[: self._n_zmp_rows] = s.soft_zmp
+            soft.setflags(write=False)
+            self._landing_template = H, rows, soft
+        H, rows = (a.copy() for a in self._landing_template[:2])
+        soft = self._landing_template[2]
         H[:n, n] = H[n, :n] = w.zmp * theta.T @ g
         H[n, n] = w.zmp * g @ g + w.stance * b[0] @ b[0] + w.swing * b[1] @ b[1]
-        rows = np.zeros((self._rows.shape[0] + 1, n + 1))
-        rows[:-1, :n] = self._rows
         rows[: self._n_zmp_rows, n] = g
-        rows[-1, n] = 1.0
-        soft = np.zeros(rows.shape[0], dtype=bool)
-        soft[: self._n_zmp_rows] = s.soft_zmp
         qp = QpStructure(H=H, A=rows, soft=soft, slack_weight=s.slack_weight,
                          slack_linear_weight=s.slack_linear_weight)
         backend = make_backend(s.solver, qp)
