@@ -169,9 +169,11 @@ class BoundThreeMass:
     def zmp_offset(self, known: np.ndarray, known_acc: np.ndarray) -> np.ndarray:
         """The legs' known part ``o`` of the ZMP, (N, 2) [m], from ``e`` and ``e''``."""
         b = self.binding
-        weights = b.leg_masses / b.total_mass
-        return (np.einsum("l,nlp->np", weights, known)
-                - np.einsum("l,nlp->np", weights * b.leg_heights / b.g, known_acc))
+        w = b.leg_masses / b.total_mass
+        wa = w * b.leg_heights / b.g
+        # np.einsum("l,nlp->np", w, e), as einsum sums: onto zero, leg by leg
+        return (((0.0 + w[0] * known[:, 0]) + w[1] * known[:, 1])
+                - ((0.0 + wa[0] * known_acc[:, 0]) + wa[1] * known_acc[:, 1]))
 
     def foot_gain(self, leg: int) -> tuple[float, float]:
         """``(k, k_a)``: a foot displaced by ``d`` moves the ZMP by ``k d - k_a d''``."""

@@ -527,6 +527,8 @@ class GaitPlan:
         times = np.asarray(times, dtype=float)
         feet, zmp = np.zeros((times.size, 2)), np.zeros(times.size)
         index, lams = self._index_and_lam(times)
+        if lams is not None:
+            return self._shift_on_grid(index, lams, footstep)
         for k, sel in self._runs(times, index):
             phase = self.phases[k]
             lam = (np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
@@ -548,6 +550,36 @@ class GaitPlan:
                     zmp[sel] = (1 - lam) * w_stance + lam * to
                 else:  # standing between the feet
                     zmp[sel] = middle
+        return feet, zmp
+
+    def _shift_on_grid(self, index: np.ndarray, lam: np.ndarray, footstep: int
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`shift_response` of sorted samples in the phases ``index`` (N,) at
+        fractions ``lam`` (N,): each phase's case for all samples at once (the
+        same operations per sample), the one that applies chosen per sample."""
+        phases, lengths = self._grid_runs(index)
+        rows = []
+        for k in phases:
+            phase = self.phases[k]
+            w_stance, w_other, w_landing = (float(i == footstep) for i in phase.indices)
+            stance, moving = self._phase_constants(k)[:2]
+            middle = 0.5 * (w_stance + w_other)
+            kind = {WalkState.SINGLE_SUPPORT: 0, WalkState.INITIALIZE: 1,
+                    WalkState.DOUBLE_SUPPORT: 2}.get(phase.state, 3)
+            to = middle if k == len(self.phases) - 2 else w_other  # the last DS closes
+            rows.append((w_stance, w_other, w_landing, middle, to, stance, moving, kind))
+        which = np.repeat(np.arange(len(phases)), lengths)
+        table = np.array(rows)[which]  # (N, 8)
+        ws, wo, wl, middle, to = (table[:, j] for j in range(5))
+        stance, moving, kind = (table[:, j].astype(int) for j in range(5, 8))
+        s = smoothstep(lam)
+        n = np.arange(index.size)
+        feet = np.zeros((index.size, 2))
+        feet[n, stance] = ws
+        feet[n, moving] = np.where(kind == 0, (1 - s) * wo + s * wl, wo)
+        zmp = np.where(kind == 0, ws, np.where(
+            kind == 1, (1 - lam) * middle + lam * ws,
+            np.where(kind == 2, (1 - lam) * ws + lam * to, middle)))
         return feet, zmp
 
     def phase_at(self, t: float) -> Phase:

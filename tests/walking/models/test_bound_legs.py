@@ -86,3 +86,19 @@ def test_a_light_leg_model_tends_to_the_lipm():
     assert a == pytest.approx(1.0) and b == pytest.approx(0.5 / GRAVITY)
     with pytest.raises(ValueError):
         LegBinding(np.array([6.0]), np.array([0.3]), 30.0, 0.5)
+
+
+def test_the_legs_known_zmp_part_sums_as_einsum_does():
+    """zmp_offset's explicit sums give np.einsum's bits (signed zeros included)."""
+    model = BoundThreeMass(COMAN)
+    b = COMAN
+    w = b.leg_masses / b.total_mass
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 5, 81, 300):
+        for _ in range(50):
+            scale = rng.choice([1.0, 0.0, -0.0, 1e-300], size=(n + 2, 2, 2))
+            e = rng.normal(size=(n + 2, 2, 2)) * scale
+            known, acc = e[1:-1], second_difference(e, 0.02)
+            expected = (np.einsum("l,nlp->np", w, known)
+                        - np.einsum("l,nlp->np", w * b.leg_heights / b.g, acc))
+            assert model.zmp_offset(known, acc).tobytes() == expected.tobytes()
