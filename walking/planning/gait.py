@@ -257,6 +257,7 @@ class GaitPlan:
         time is computed once. Other times are computed as before."""
         check_positive(dt=dt)
         self._grid, self._cache, self._rows = float(dt), None, {}
+        self._steps = np.arange(0, dtype=float)
 
     def add_derived(self, name: str, derive: Callable[[GaitSample], np.ndarray]) -> None:
         """Cache ``derive(samples)`` beside the grid samples (see :meth:`window`).
@@ -685,15 +686,17 @@ class GaitPlan:
         computed as :meth:`sample` computes them.
         """
         times = np.asarray(times, dtype=float)
-        k = self._grid_indices(times)
-        if k is None:
-            sample = self._sample(times)
-            return sample, tuple(self._derive[name](sample) for name in derived)
-        span = self._grid_span(k)
+        span = self._consecutive(times)
         if span is None:
-            return self._on_grid(k), tuple(self._rows[name][k] for name in derived)
-        self._on_grid(k, views=True)  # grows the cache
+            k = self._grid_indices(times)
+            if k is None:
+                sample = self._sample(times)
+                return sample, tuple(self._derive[name](sample) for name in derived)
+            span = self._grid_span(k)
+            if span is None:
+                return self._on_grid(k), tuple(self._rows[name][k] for name in derived)
         first, n = span
+        self._on_grid(np.array([first + n - 1]), views=True)  # grows the cache
         return (GaitSample(**{f: getattr(self._cache, f)[first:first + n]
                               for f in GaitSample.__dataclass_fields__}),
                 tuple(self._rows[name][first:first + n] for name in derived))
@@ -706,6 +709,23 @@ class GaitPlan:
         # np.allclose(k * grid, times, rtol=0, atol=1e-9), without its overhead
         if k.min() >= 0 and np.abs(k * self._grid - times).max() <= 1e-9:
             return k.astype(int)
+        return None
+
+    def _consecutive(self, times: np.ndarray) -> tuple[int, int] | None:
+        """(first, n) when ``times`` (N,) lie on consecutive grid times, with the
+        test :meth:`_grid_indices` makes (every time within 1e-9 s of its grid
+        time, none before 0), else None (then that test decides)."""
+        grid, n = self._grid, times.size
+        if grid is None or not n or grid < 1e-6 or times.ndim != 1:
+            return None
+        first = round(float(times[0]) / grid)
+        if first < 0:
+            return None
+        if self._steps.size < n:
+            self._steps = np.arange(n, dtype=float)
+        k = first + self._steps[:n]  # the grid indices rint(times / grid) then gives
+        if np.abs(k * grid - times).max() <= 1e-9:
+            return first, n
         return None
 
     @staticmethod
