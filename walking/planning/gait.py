@@ -249,7 +249,7 @@ class GaitPlan:
         self._feet_hashes: dict[int, tuple[int, int]] = {}  # phase index -> box feet's
         # (phase index, frame yaw) -> (_box_generation, its two boxes from _boxes):
         # valid while _boxes keeps the entries they came from
-        self._phase_boxes: dict[tuple[int, float], tuple[int, np.ndarray]] = {}
+        self._phase_boxes: dict[tuple[int, float], tuple[int, tuple]] = {}
 
     def cache_on_grid(self, dt: float) -> None:
         """Remember samples at multiples of ``dt`` [s] (the control period): a
@@ -440,15 +440,17 @@ class GaitPlan:
             for k in phases:
                 pair = self._phase_boxes.get((k, ry))
                 if pair is None or pair[0] != self._box_generation:
-                    pair = (self._box_generation, np.stack(
-                        [self._box_in(feet, yaw, h) for feet, h in
-                         zip(self.phases[k].box_feet, self._box_feet_hashes(k), strict=True)]))
+                    (a, b), (ha, hb) = self.phases[k].box_feet, self._box_feet_hashes(k)
+                    start = self._box_in(a, yaw, ha)
+                    # the same feet again: _box_in would find what it just returned
+                    end = start if ha == hb and a == b else self._box_in(b, yaw, hb)
+                    pair = (self._box_generation, (start, end))
                     if len(self._phase_boxes) > 4096:
                         self._phase_boxes.clear()
                     self._phase_boxes[(k, ry)] = pair
                 ends.append(pair[1])
             which = np.repeat(np.arange(len(phases)), lengths)
-            start, end = np.stack(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
+            start, end = np.array(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
             lam = lams[:, None]
             box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
             return box[:, 0].copy(), box[:, 1].copy()
