@@ -210,7 +210,7 @@ class WalkingMpc:
 
     def _check_state(self, x0: np.ndarray) -> np.ndarray:
         x0 = np.asarray(x0, dtype=float)
-        if x0.shape != (self.model.state_dim,) or not np.all(np.isfinite(x0)):
+        if x0.shape != (self.model.state_dim,) or not np.isfinite(x0).all():
             raise StateError(
                 f"state must be finite of shape ({self.model.state_dim},), "
                 f"got shape {x0.shape}"
@@ -282,7 +282,8 @@ class WalkingMpc:
             first_input=jerks[0].copy(),
             predicted_outputs=outputs,
             predicted_states=states,
-            slack=float(np.max(violation, initial=0.0)) if self.settings.soft_zmp else 0.0,
+            slack=(float(np.maximum.reduce(violation, initial=0.0))  # np.max(.., initial=0)
+                   if self.settings.soft_zmp else 0.0),
             found=True,
             iterations=result.iterations,
             solve_time_s=time.perf_counter() - start,

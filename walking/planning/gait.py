@@ -707,6 +707,12 @@ class GaitPlan:
         """Grid indices (N,) of ``times`` if all lie on the cached grid, else None."""
         if self._grid is None or not times.size:
             return None
+        t0 = float(times.flat[0])
+        if not math.isfinite(t0):
+            return None  # the test below fails for it
+        first = round(t0 / self._grid)  # rint of the first time
+        if first < 0 or not abs(first * self._grid - t0) <= 1e-9:
+            return None  # the first time alone fails the test below
         k = np.rint(times / self._grid)
         # np.allclose(k * grid, times, rtol=0, atol=1e-9), without its overhead
         if k.min() >= 0 and np.abs(k * self._grid - times).max() <= 1e-9:
@@ -720,7 +726,10 @@ class GaitPlan:
         grid, n = self._grid, times.size
         if grid is None or not n or grid < 1e-6 or times.ndim != 1:
             return None
-        first = round(float(times[0]) / grid)
+        t0 = float(times[0])
+        if not math.isfinite(t0):
+            return None
+        first = round(t0 / grid)
         if first < 0:
             return None
         if self._steps.size < n:

@@ -222,3 +222,17 @@ def test_a_few_feet_sampled_on_floats_equal_the_plain_computation(turn):
         for name in ("state", "stance_side", "zmp", "feet", "foot_yaws"):
             x, y = getattr(got, name), getattr(plain, name)
             assert x.dtype == y.dtype and x.tobytes() == y.tobytes(), (name, times)
+
+
+def test_times_off_the_grid_or_not_finite_are_computed():
+    plan = _turning_plan(0.1)
+    plan.cache_on_grid(0.02)
+    for times in (np.array([np.nan, 0.02]), np.array([np.inf]), np.array([-np.inf, 0.0]),
+                  np.array([0.02, np.nan]), np.array([0.0200000001, 0.04]),
+                  np.array([0.02 + 5e-10, 0.04]), np.array([-0.02, 0.0]),
+                  np.array([0.04, 0.02 + 2e-9]), np.array([0.04, 0.02 - 5e-10])):
+        with np.errstate(invalid="ignore"):
+            k = np.rint(times / 0.02)  # the plain test of the grid
+            on_grid = k.min() >= 0 and np.allclose(k * 0.02, times, rtol=0.0, atol=1e-9)
+            plain = _reference_sample(plan, 0.02 * k if on_grid else times)
+            _same(plan.sample(times), plain)
