@@ -12,7 +12,7 @@ trial can log it.
 import numpy as np
 
 from walking.robot.command import PoseTargets
-from walking.robot.kinematics import RobotKinematics, rotations, solve_targets
+from walking.robot.kinematics import RobotKinematics, rotations, solve_leg, solve_targets
 from walking.robot.rotations import rot_x, rot_y, rot_z
 
 
@@ -42,6 +42,16 @@ def joint_targets(kin: RobotKinematics, targets: PoseTargets, base: np.ndarray,
     k = targets.times.size
     q = np.tile(np.asarray(base, dtype=float), (k, 1))
     tilt = rot_y(waist_tilt[1]) @ rot_x(waist_tilt[0])
+    if k == 1:  # one substep: the plain products cost less than batching them
+        R_w = rot_z(targets.waist_yaw[0]) @ tilt
+        exact = True
+        for i, leg in enumerate(kin.legs):
+            relative = R_w.T @ (targets.ankles[0, i] - targets.waist[0])
+            foot = R_w.T @ rot_z(targets.foot_yaws[0, i])
+            sol = solve_leg(leg, relative, foot_rotation=foot)
+            q[0, leg.indices] = sol.q
+            exact = exact and sol.reachable and not sol.clipped
+        return q, exact
     R_w = np.matmul(rotations(2, targets.waist_yaw), tilt)  # rot_z(yaw_j) @ tilt
     R_wT = np.swapaxes(R_w, 1, 2)[:, None]  # (k, 1, 3, 3), for both legs
     relative = np.matmul(R_wT, (targets.ankles - targets.waist[:, None])[..., None])[..., 0]

@@ -282,6 +282,25 @@ def solve_legs(g: LegGeometry, ankle_positions: np.ndarray, foot_rotations: np.n
     return solve_targets([g] * len(foot_rotations), ankle_positions, foot_rotations)
 
 
+_LEG_ARRAYS: dict[tuple[int, ...], tuple] = {}
+
+
+def _leg_arrays(legs: list[LegGeometry]) -> tuple[np.ndarray, ...]:
+    """Per target: the hip centres (n, 3), signs, lower and upper limits (n, 6)
+    (kept for the last few lists of legs)."""
+    key = tuple(id(g) for g in legs)
+    found = _LEG_ARRAYS.get(key)
+    if found is None:
+        if len(_LEG_ARRAYS) > 64:
+            _LEG_ARRAYS.clear()
+        arrays = tuple(np.array([getattr(g, f) for g in legs])
+                       for f in ("hip", "signs", "lower", "upper"))
+        for a in arrays:
+            a.setflags(write=False)
+        found = _LEG_ARRAYS[key] = (*arrays, tuple(legs))  # the legs: their ids stay theirs
+    return found[:4]
+
+
 def solve_targets(legs: list[LegGeometry], ankle_positions: np.ndarray,
                   foot_rotations: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`solve_leg` of ``legs[k]`` for target k, all at once (see
@@ -291,7 +310,7 @@ def solve_targets(legs: list[LegGeometry], ankle_positions: np.ndarray,
     n = R_f.shape[0]
     if n == 0:
         return np.zeros((0, 6)), np.zeros(0, dtype=bool), np.zeros(0, dtype=bool)
-    hips = np.array([g.hip for g in legs])
+    hips, signs, low, high = _leg_arrays(legs)
     # the hip seen from each foot frame
     r = np.matmul(np.swapaxes(R_f, 1, 2),
                   (hips - np.asarray(ankle_positions, dtype=float))[..., None])[..., 0]
@@ -315,11 +334,6 @@ def solve_targets(legs: list[LegGeometry], ankle_positions: np.ndarray,
                    math.atan2(r10, r11), *lower)
                   for (_, _, r02, r10, r11, r12, _, _, r22), lower
                   in zip(R_hip.reshape(n, 9).tolist(), lower_chain, strict=True)])
-    if all(g is legs[0] for g in legs):
-        signs, low, high = legs[0].signs, legs[0].lower, legs[0].upper
-    else:
-        signs, low, high = (np.array([getattr(g, f) for g in legs])
-                            for f in ("signs", "lower", "upper"))
     q = ((q + np.pi) % (2.0 * np.pi) - np.pi) * signs
     q_clipped = np.clip(q, low, high)
     return q_clipped, np.any(q_clipped != q, axis=1), np.array(reachable, dtype=bool)

@@ -72,18 +72,19 @@ def _targets(rng, k, spread):
                        stance=np.zeros(k, dtype=int))
 
 
+@pytest.mark.parametrize("substeps", [1, 5])
 @pytest.mark.parametrize("spread", [0.01, 0.1])
-def test_joint_targets_are_the_per_substep_solutions(spread):
+def test_joint_targets_are_the_per_substep_solutions(spread, substeps):
     rng, base = np.random.default_rng(3), standing_pose(KIN)
     exact_seen = set()
     for _ in range(60):
-        targets = _targets(rng, 5, spread)
+        targets = _targets(rng, substeps, spread)
         tilt = tuple(rng.normal(0.0, 0.05, 2))
         q, exact = joint_targets(KIN, targets, base, tilt)
         q_loop, exact_loop = _loop_joint_targets(KIN, targets, base, tilt)
         assert q.tobytes() == q_loop.tobytes() and exact == exact_loop
         exact_seen.add(exact)
-    assert exact_seen == ({True} if spread < 0.05 else {False})  # clipped ones too
+    assert (False in exact_seen) == (spread > 0.05)  # clipped or out of reach too
 
 
 def test_leg_fk_builds_the_rotations_of_rotations_py():
