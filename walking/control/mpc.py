@@ -108,7 +108,8 @@ class MpcSolution:
         jerks: The N_c jerk moves, of shape (N_c, m) [m/s^3].
         first_input: The move applied now, of shape (m,) [m/s^3].
         predicted_outputs: Outputs over the horizon, of shape (N_p, p) [m].
-        predicted_states: States over the horizon, of shape (N_p, n).
+        predicted_states: States over the horizon, of shape (N_p, n); None when
+            the MPC does not predict them (``WalkingMpc.predict_states``).
         slack: The largest ZMP-constraint slack over the horizon [m] (0 for hard
             constraints).
         found: Whether the solver reported an optimal solution.
@@ -121,7 +122,7 @@ class MpcSolution:
     jerks: np.ndarray
     first_input: np.ndarray
     predicted_outputs: np.ndarray
-    predicted_states: np.ndarray
+    predicted_states: np.ndarray | None
     slack: float
     found: bool
     iterations: int
@@ -129,8 +130,34 @@ class MpcSolution:
     landing: float | None = None
 
 
+def _appended(a: np.ndarray, value: float) -> np.ndarray:
+    """``np.append(a, value)`` for a 1-D ``a`` and a number."""
+    out = np.empty(a.size + 1)
+    out[:-1] = a
+    out[-1] = value
+    return out
+
+
+def _equal(a: np.ndarray, b: np.ndarray) -> bool:
+    """``np.array_equal(a, b)`` for arrays, without its conversions."""
+    return a.shape == b.shape and bool((a == b).all())
+
+
+def _same_landing(a: LandingDecision, b: LandingDecision) -> bool:
+    """Whether two landing decisions pose the same QP (its Hessian and rows)."""
+    return _equal(a.zmp_gain, b.zmp_gain) and _equal(a.leg_basis, b.leg_basis)
+
+
 class WalkingMpc:
-    """Condensed MPC of a jerk-driven linear model, both planes, one QP each."""
+    """Condensed MPC of a jerk-driven linear model, both planes, one QP each.
+
+    Attributes:
+        predict_states: Whether solutions carry the predicted states (a caller
+            that reads only the inputs and outputs may turn it off: the states
+            are then not computed).
+    """
+
+    predict_states: bool = True
 
     def __init__(self, model: LinearModel, dt: float, settings: MpcSettings):
         """Condense the model and set up one persistent QP per plane.
@@ -172,11 +199,18 @@ class WalkingMpc:
                          slack_weight=s.slack_weight,
                          slack_linear_weight=s.slack_linear_weight)
         self._backends = [make_backend(s.solver, qp) for _ in range(2)]
-        self._landing_qps: dict[tuple[int, int], tuple[LandingDecision, object]] = {}
+        # (plane, samples to the landing) -> (decision, backend, QP structure)
+        self._landing_qps: dict[tuple[int, int], tuple[LandingDecision, object, QpStructure]] = {}
+        self._landing_template: tuple[np.ndarray, ...] | None = None
+        # With the ZMP the only output, its rows are Theta itself: the forced outputs
+        # are the forced ZMP (the same product of the same matrix).
+        self._outputs_are_zmp = p == 1 and np.array_equal(self._rows, pred.Theta)
+        self._zmp_weight = s.weights.zmp
+        self._leg_weights = np.array([s.weights.stance, s.weights.swing])
 
     def _check_state(self, x0: np.ndarray) -> np.ndarray:
         x0 = np.asarray(x0, dtype=float)
-        if x0.shape != (self.model.state_dim,) or not np.all(np.isfinite(x0)):
+        if x0.shape != (self.model.state_dim,) or not np.isfinite(x0).all():
             raise StateError(
                 f"state must be finite of shape ({self.model.state_dim},), "
                 f"got shape {x0.shape}"
@@ -210,43 +244,46 @@ class WalkingMpc:
         f = self._F_x @ x0 - self._F_r @ references.outputs.ravel()
         free = pred.Psi @ x0  # (N_p p,)
         zmp_free = free[self._zmp :: p]
-        lower = [references.zmp_lower - zmp_free]
-        upper = [references.zmp_upper - zmp_free]
+        lower = references.zmp_lower - zmp_free
+        upper = references.zmp_upper - zmp_free
         if self._swing is not None:
             swing_free = free[self._swing :: p]
-            lower.append(references.swing_lower - swing_free)
-            upper.append(references.swing_upper - swing_free)
-        lower, upper = np.concatenate(lower), np.concatenate(upper)
+            lower = np.concatenate([lower, references.swing_lower - swing_free])
+            upper = np.concatenate([upper, references.swing_upper - swing_free])
         if landing is None:
             backend = self._backends[plane]
         else:
             backend = self._landing_backend(plane, landing)
-            w = self.settings.weights
-            legs = np.array([w.stance, w.swing])
-            f = np.append(f, w.zmp * landing.zmp_gain @ (zmp_free - references.outputs[:, 0])
-                          + legs @ np.sum(landing.leg_basis * landing.leg_free, axis=1))
-            lower = np.append(lower, landing.lower)
-            upper = np.append(upper, landing.upper)
+            gain = landing.zmp_gain
+            # the QP's rows and linear term with D's appended (np.append, preallocated)
+            f = _appended(f, self._zmp_weight * gain @ (zmp_free - references.outputs[:, 0])
+                          + self._leg_weights @ np.sum(landing.leg_basis * landing.leg_free,
+                                                       axis=1))
+            lower = _appended(lower, landing.lower)
+            upper = _appended(upper, landing.upper)
         result = backend.solve(f, lower, upper)
         if not result.found:
             raise SolverError(f"{backend.name} found no solution for plane {plane}")
         n = self._rows.shape[1]
         z, chosen = result.x[:n], (float(result.x[n]) if landing is not None else None)
         forced = self._rows[: self._n_zmp_rows] @ z
-        outputs = (free + pred.Theta @ z).reshape(-1, p)
+        outputs = (free + (forced if self._outputs_are_zmp else pred.Theta @ z)).reshape(-1, p)
         if landing is not None:
-            forced = forced + landing.zmp_gain * chosen
-            outputs[:, self._zmp] += landing.zmp_gain * chosen
+            moved = landing.zmp_gain * chosen
+            forced = forced + moved
+            outputs[:, self._zmp] += moved
         violation = np.maximum(forced - upper[: self._n_zmp_rows],
                                lower[: self._n_zmp_rows] - forced)
-        states = (pred.Phi @ x0 + pred.Gamma @ z).reshape(-1, self.model.state_dim)
+        states = ((pred.Phi @ x0 + pred.Gamma @ z).reshape(-1, self.model.state_dim)
+                  if self.predict_states else None)
         jerks = z.reshape(-1, self.model.input_dim)
         return MpcSolution(
             jerks=jerks,
             first_input=jerks[0].copy(),
             predicted_outputs=outputs,
             predicted_states=states,
-            slack=float(np.max(violation, initial=0.0)) if self.settings.soft_zmp else 0.0,
+            slack=(float(np.maximum.reduce(violation, initial=0.0))  # np.max(.., initial=0)
+                   if self.settings.soft_zmp else 0.0),
             found=True,
             iterations=result.iterations,
             solve_time_s=time.perf_counter() - start,
@@ -264,25 +301,35 @@ class WalkingMpc:
             raise SolverError("a landing decision needs a model whose only output is the ZMP")
         key = (plane, landing.samples)
         cached = self._landing_qps.get(key)
-        if cached is not None and np.array_equal(cached[0].zmp_gain, landing.zmp_gain) \
-                and np.array_equal(cached[0].leg_basis, landing.leg_basis):
+        if cached is not None and _same_landing(cached[0], landing):
             return cached[1]
         s, w = self.settings, self.settings.weights
+        other = self._landing_qps.get((1 - plane, landing.samples))
+        if other is not None and _same_landing(other[0], landing):  # the other plane's
+            qp = other[2]  # QP, built from the same gains (both planes share them)
+            backend = make_backend(s.solver, qp)
+            self._landing_qps[key] = (landing, backend, qp)
+            return backend
         g, b = landing.zmp_gain, landing.leg_basis
         theta = self._rows[: self._n_zmp_rows]  # the ZMP rows, (N_p, N_c m)
         n = theta.shape[1]
-        H = np.zeros((n + 1, n + 1))
-        H[:n, :n] = self._H
+        if self._landing_template is None:  # what every landing QP has in common
+            H = np.zeros((n + 1, n + 1))
+            H[:n, :n] = self._H
+            rows = np.zeros((self._rows.shape[0] + 1, n + 1))
+            rows[:-1, :n] = self._rows
+            rows[-1, n] = 1.0
+            soft = np.zeros(rows.shape[0], dtype=bool)
+            soft[: self._n_zmp_rows] = s.soft_zmp
+            soft.setflags(write=False)
+            self._landing_template = H, rows, soft
+        H, rows = (a.copy() for a in self._landing_template[:2])
+        soft = self._landing_template[2]
         H[:n, n] = H[n, :n] = w.zmp * theta.T @ g
         H[n, n] = w.zmp * g @ g + w.stance * b[0] @ b[0] + w.swing * b[1] @ b[1]
-        rows = np.zeros((self._rows.shape[0] + 1, n + 1))
-        rows[:-1, :n] = self._rows
         rows[: self._n_zmp_rows, n] = g
-        rows[-1, n] = 1.0
-        soft = np.zeros(rows.shape[0], dtype=bool)
-        soft[: self._n_zmp_rows] = s.soft_zmp
-        backend = make_backend(s.solver, QpStructure(
-            H=H, A=rows, soft=soft, slack_weight=s.slack_weight,
-            slack_linear_weight=s.slack_linear_weight))
-        self._landing_qps[key] = (landing, backend)
+        qp = QpStructure(H=H, A=rows, soft=soft, slack_weight=s.slack_weight,
+                         slack_linear_weight=s.slack_linear_weight)
+        backend = make_backend(s.solver, qp)
+        self._landing_qps[key] = (landing, backend, qp)
         return backend

@@ -21,25 +21,83 @@ phases come the references of Sect. 4.2-4.3 at any times:
   polygon (every point of it is a convex combination of points of the two feet).
 """
 
+import bisect
+import math
+import struct
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from walking.exceptions import ModelDefinitionError, check_positive
 from walking.planar import wrap
 from walking.planning.footsteps import Footstep, Side
-from walking.planning.hip_reference import lipm_hip_segment
-from walking.planning.support import convex_hull, distance_outside, foot_corners, inner_box
-from walking.planning.swing import smoothstep, swing_trajectory
+from walking.planning.support import convex_hull, foot_corners, inner_box
+from walking.planning.swing import smoothstep
 from walking.state_machine import PhaseTimings, WalkState, next_state
 
 #: Order of the feet in every per-side array: index 0 is the left foot.
 SIDES = (Side.LEFT, Side.RIGHT)
+#: The corners of a box about its centre, in units of its half sizes.
+_CORNERS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
+#: Memoised boxes kept at most (a long walk turns through many frames).
+_MEMO_SIZE = 4096
 
 
 def side_index(side: Side) -> int:
     """Index of a foot in per-side arrays (0 left, 1 right)."""
-    return SIDES.index(side)
+    return 0 if side is Side.LEFT else SIDES.index(side)
+
+
+def _foot_key(foot: Footstep) -> tuple:
+    """A footstep's exact identity (bit patterns: -0.0 is not 0.0), for memos."""
+    return struct.pack("<3d", foot.x, foot.y, foot.yaw), foot.side
+
+
+def _inside_hull(corners: np.ndarray, hull: np.ndarray) -> bool:
+    """Whether every point of ``corners`` (c, 2) lies within 1e-12 m of the convex
+    polygon ``hull`` (k, 2): :func:`~walking.planning.support.distance_outside` of
+    each, at once (the same arithmetic per point)."""
+    edges = np.roll(hull, -1, axis=0) - hull  # (k, 2)
+    rel = corners[:, None, :] - hull  # (c, k, 2)
+    cross = edges[:, 0] * rel[..., 1] - edges[:, 1] * rel[..., 0]  # (c, k)
+    out = ~np.all(cross >= 0, axis=1)
+    if not out.any():
+        return True
+    rel = rel[out]
+    t = np.clip(np.sum(rel * edges, axis=-1) / np.sum(edges * edges, axis=1), 0.0, 1.0)
+    nearest = hull + t[..., None] * edges
+    distance = np.min(np.linalg.norm(corners[out][:, None, :] - nearest, axis=-1), axis=1)
+    return bool(np.all(distance <= 1e-12))
+
+
+def _largest_scale(center: np.ndarray, half: np.ndarray, hull: np.ndarray
+                   ) -> tuple[float, float] | None:
+    """Where a box about ``center`` scaled by t leaves ``hull``, as (t below which it
+    surely lies inside, t above which it surely does not); None when the centre is
+    not strictly inside (then every scale is tested).
+
+    Each corner ``center + t h`` stays left of edge ``e`` from ``P`` while
+    ``cross(e, center - P) + t cross(e, h) >= 0``; the margins are far wider than
+    rounding, and beyond the bound the corner is more than 1e-10 m out (the test's
+    tolerance is 1e-12 m).
+    """
+    edges = np.roll(hull, -1, axis=0) - hull
+    rel = center - hull
+    a = edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0]  # (k,)
+    if not np.all(a > 0):
+        return None
+    h = half * _CORNERS  # (4, 2)
+    b = edges[:, 0] * h[:, None, 1] - edges[:, 1] * h[:, None, 0]  # (4, k)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(b < 0, a / -b, np.inf)
+    i, j = np.unravel_index(np.argmin(t), t.shape)
+    t_star = float(t[i, j])
+    if not np.isfinite(t_star):
+        return None
+    slope = -float(b[i, j]) / float(np.hypot(*edges[j]))  # distance out per unit of t
+    return t_star - 1e-9, t_star + 1e-10 / slope + 1e-9
 
 
 @dataclass(frozen=True)
@@ -129,6 +187,16 @@ class GaitSample:
     leg_masses: np.ndarray
 
 
+class FeetSample(NamedTuple):
+    """The part of a :class:`GaitSample` a command of the feet needs (same meaning)."""
+
+    state: np.ndarray
+    stance_side: np.ndarray
+    zmp: np.ndarray
+    feet: np.ndarray
+    foot_yaws: np.ndarray
+
+
 class GaitPlan:
     """Footsteps in time: phases from the state machine, references on demand."""
 
@@ -158,18 +226,49 @@ class GaitPlan:
         self.timings, self.foot = timings, foot
         self.omega = float(np.sqrt(g / com_height))
         self._t_start = t_start
+        self._box_memo: dict = {}  # footstep -> its box, plan frame
+        self._pair_memo: dict = {}  # (footstep, footstep) -> their box, plan frame
         self.phases = self._lay_out(t_start)
-        self._starts = np.array([p.t_start for p in self.phases])
+        self._set_starts()
         self._grid: float | None = None
         self._cache: GaitSample | None = None
-        self._boxes: dict = {}  # (feet, frame yaw) -> box in that frame
+        # per cached sample, beside the cache: its phase index, its fraction of the
+        # phase, and whatever derived rows callers registered (add_derived)
+        self._rows: dict[str, np.ndarray] = {}
+        self._derive: dict[str, Callable[[GaitSample], np.ndarray]] = {}
+        # (feet, frame yaw) -> box in that frame, keyed by the feet's hash: (hash,
+        # yaw) -> (feet, box), and (feet, yaw) -> box where two feet share a hash
+        self._boxes: dict = {}
+        self._box_collisions: dict = {}
+        self._box_generation = 0  # counts the clearings of _boxes
+
+    def _set_starts(self) -> None:
+        self._starts = np.array([p.t_start for p in self.phases])
+        self._start_list = self._starts.tolist()
+        self._constants: dict[int, tuple] = {}  # phase index -> its sampling constants
+        self._feet_hashes: dict[int, tuple[int, int]] = {}  # phase index -> box feet's
+        # (phase index, frame yaw) -> (_box_generation, its two boxes from _boxes):
+        # valid while _boxes keeps the entries they came from
+        self._phase_boxes: dict[tuple[int, float], tuple[int, tuple]] = {}
 
     def cache_on_grid(self, dt: float) -> None:
         """Remember samples at multiples of ``dt`` [s] (the control period): a
         controller samples its horizon on that grid every cycle, so each grid
         time is computed once. Other times are computed as before."""
         check_positive(dt=dt)
-        self._grid, self._cache = float(dt), None
+        self._grid, self._cache, self._rows = float(dt), None, {}
+        self._steps = np.arange(0, dtype=float)
+
+    def add_derived(self, name: str, derive: Callable[[GaitSample], np.ndarray]) -> None:
+        """Cache ``derive(samples)`` beside the grid samples (see :meth:`window`).
+
+        ``derive`` takes samples (N) and returns an array whose first axis is N, each
+        row computed from its own sample alone (so rows can be computed in any
+        batch and dropped with the samples a replan changes).
+        """
+        self._derive[name] = derive
+        self._rows = {}
+        self._cache = None
 
     def replace_footsteps(self, first: int, footsteps: list[Footstep]) -> None:
         """Replan: ``footsteps`` replace the plan's from index ``first`` on.
@@ -195,11 +294,12 @@ class GaitPlan:
         kept = next((p.t_start for p in self.phases if p.step >= first - 3), np.inf)
         self.footsteps = new
         self.phases = self._lay_out(self._t_start)
-        self._starts = np.array([p.t_start for p in self.phases])
+        self._set_starts()
         if self._cache is not None:  # keep the cached samples of the unchanged phases
             n = int(np.ceil(kept / self._grid - 1e-9)) if np.isfinite(kept) else None
             self._cache = GaitSample(**{f: getattr(self._cache, f)[:n]
                                         for f in GaitSample.__dataclass_fields__}) if n else None
+            self._rows = {k: v[:n] for k, v in self._rows.items()} if n else {}
 
     @property
     def phase_starts(self) -> np.ndarray:
@@ -219,10 +319,37 @@ class GaitPlan:
     def _box(self, foot: Footstep) -> np.ndarray:
         return inner_box(foot, self.foot.length, self.foot.width, self.foot.zmp_scale)
 
+    def _plan_box(self, foot: Footstep) -> np.ndarray:
+        """:meth:`_box` of a footstep of the plan (memoised: replans keep most)."""
+        key = _foot_key(foot)
+        box = self._box_memo.get(key)
+        if box is None:
+            if len(self._box_memo) > _MEMO_SIZE:
+                self._box_memo.clear()
+            box = self._box_memo[key] = self._box(foot)
+            box.setflags(write=False)
+        return box
+
+    def _plan_pair_box(self, a: Footstep, b: Footstep) -> np.ndarray:
+        """:meth:`_pair_box` of two footsteps of the plan (memoised)."""
+        key = (_foot_key(a), _foot_key(b))
+        box = self._pair_memo.get(key)
+        if box is None:
+            if len(self._pair_memo) > _MEMO_SIZE:
+                self._pair_memo.clear()
+            box = self._pair_memo[key] = self._pair_box(a, b)
+            box.setflags(write=False)
+        return box
+
     def _pair_box(self, a: Footstep, b: Footstep) -> np.ndarray:
         """The ZMP box while both feet are down: their boxes' bounding box, shrunk
         about its centre until it lies inside the hull of the shrunk soles (for
-        feet side by side and parallel, no shrinking is needed)."""
+        feet side by side and parallel, no shrinking is needed).
+
+        The shrinking is a bisection on the scale whose every test is decided as
+        the exact test would (:func:`_largest_scale` settles the ones far from
+        the boundary; the rest are tested).
+        """
         boxes = np.stack([self._box(a), self._box(b)])
         box = np.array([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
         f = self.foot
@@ -231,15 +358,21 @@ class GaitPlan:
         center, half = box.mean(axis=0), 0.5 * (box[1] - box[0])
 
         def inside(t: float) -> bool:
-            corners = center + t * half * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
-            return all(distance_outside(c, hull) <= 1e-12 for c in corners)
+            return _inside_hull(center + t * half * _CORNERS, hull)
 
         if inside(1.0):
             return box
+        bounds = _largest_scale(center, half, hull)
         low, high = 0.0, 1.0
         for _ in range(30):  # bisection on the scale, to ~1e-9 of the box
-            low, high = (((low + high) / 2, high) if inside((low + high) / 2)
-                         else (low, (low + high) / 2))
+            mid = (low + high) / 2
+            if bounds is not None and mid < bounds[0]:
+                ok = True
+            elif bounds is not None and mid > bounds[1]:
+                ok = False
+            else:
+                ok = inside(mid)
+            low, high = (mid, high) if ok else (low, mid)
         return np.array([center - low * half, center + low * half])
 
     def _lay_out(self, t_start: float) -> list[Phase]:
@@ -247,7 +380,7 @@ class GaitPlan:
         stance, other = f[0], f[1]
         i_stance, i_other = 0, 1
         middle = 0.5 * (stance.position + other.position)
-        pair = self._pair_box(stance, other)
+        pair = self._plan_pair_box(stance, other)
         phases = [Phase(WalkState.IDLE, 0.0, t_start, -1, stance, other, other,
                         middle, middle, pair, pair, (0, 1, 1),
                         ((stance, other), (stance, other)))]
@@ -258,7 +391,7 @@ class GaitPlan:
             duration = self.timings.duration(state)
             if state is WalkState.INITIALIZE:
                 phase = Phase(state, t, duration, -1, stance, other, other, middle,
-                              stance.position, pair, self._box(stance), (0, 1, 1),
+                              stance.position, pair, self._plan_box(stance), (0, 1, 1),
                               ((stance, other), (stance,)))
             elif state is WalkState.SINGLE_SUPPORT:
                 step, remaining = step + 1, remaining - 1
@@ -266,21 +399,21 @@ class GaitPlan:
                     stance, other = landing, stance
                     i_stance, i_other = i_landing, i_stance
                 landing, i_landing = f[step + 2], step + 2
-                box = self._box(stance)
+                box = self._plan_box(stance)
                 phase = Phase(state, t, duration, step, stance, other, landing,
                               stance.position, stance.position, box, box,
                               (i_stance, i_other, i_landing), ((stance,), (stance,)))
             elif state is WalkState.DOUBLE_SUPPORT:
                 last = remaining == 0
                 to = 0.5 * (stance.position + landing.position) if last else landing.position
-                box_to = self._pair_box(stance, landing) if last else self._box(landing)
+                box_to = self._plan_pair_box(stance, landing) if last else self._plan_box(landing)
                 phase = Phase(state, t, duration, step, stance, landing, landing,
-                              stance.position, to, self._box(stance), box_to,
+                              stance.position, to, self._plan_box(stance), box_to,
                               (i_stance, i_landing, i_landing),
                               ((stance,), (stance, landing) if last else (landing,)))
             else:  # back to IDLE after the last double support
                 middle = 0.5 * (stance.position + landing.position)
-                pair = self._pair_box(stance, landing)
+                pair = self._plan_pair_box(stance, landing)
                 phases.append(Phase(state, t, np.inf, step, stance, landing, landing,
                                     middle, middle, pair, pair,
                                     (i_stance, i_landing, i_landing),
@@ -299,29 +432,87 @@ class GaitPlan:
         robot's heading, where the feet are nearly aligned with its planes.
         """
         times = np.asarray(times, dtype=float)
+        index, lams = self._index_and_lam(times)
+        if lams is not None:  # on the grid: every phase's boxes at once
+            phases, lengths = self._grid_runs(index)
+            ry = round(float(yaw), 12)
+            ends = []
+            for k in phases:
+                pair = self._phase_boxes.get((k, ry))
+                if pair is None or pair[0] != self._box_generation:
+                    (a, b), (ha, hb) = self.phases[k].box_feet, self._box_feet_hashes(k)
+                    start = self._box_in(a, yaw, ha)
+                    # the same feet again: _box_in would find what it just returned
+                    end = start if ha == hb and a == b else self._box_in(b, yaw, hb)
+                    pair = (self._box_generation, (start, end))
+                    if len(self._phase_boxes) > 4096:
+                        self._phase_boxes.clear()
+                    self._phase_boxes[(k, ry)] = pair
+                ends.append(pair[1])
+            which = np.repeat(np.arange(len(phases)), lengths)
+            start, end = np.array(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
+            lam = lams[:, None]
+            box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
+            return box[:, 0].copy(), box[:, 1].copy()
+        runs = self._runs(times, index)
         lower, upper = np.zeros((times.size, 2)), np.zeros((times.size, 2))
-        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
-        for k in np.unique(index):
-            phase, sel = self.phases[k], index == k
+        for k, sel in runs:
+            phase = self.phases[k]
             lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)[:, None]
             start, end = (self._box_in(feet, yaw) for feet in phase.box_feet)
             box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
             lower[sel], upper[sel] = box[:, 0], box[:, 1]
         return lower, upper
 
-    def _box_in(self, feet: tuple[Footstep, ...], yaw: float) -> np.ndarray:
-        """The box of one foot or a pair, in the frame turned by ``yaw`` (cached)."""
-        key = (feet, round(float(yaw), 12))
-        box = self._boxes.get(key)
-        if box is None:
-            c, s = np.cos(yaw), np.sin(yaw)
-            turned = [Footstep(c * f.x + s * f.y, -s * f.x + c * f.y, f.yaw - yaw, f.side)
-                      for f in feet]
-            box = self._box(turned[0]) if len(turned) == 1 else self._pair_box(*turned)
-            if len(self._boxes) > 4096:  # a long walk turns through many frames
-                self._boxes.clear()
-            self._boxes[key] = box
+    def _box_feet_hashes(self, k: int) -> tuple[int, int]:
+        """The hashes of phase ``k``'s two ``box_feet`` (computed once per layout)."""
+        h = self._feet_hashes.get(k)
+        if h is None:
+            h = self._feet_hashes[k] = tuple(hash(f) for f in self.phases[k].box_feet)
+        return h
+
+    def _box_in(self, feet: tuple[Footstep, ...], yaw: float, h: int | None = None
+                ) -> np.ndarray:
+        """The box of one foot or a pair, in the frame turned by ``yaw``, cached by
+        (feet, yaw to 1e-12 rad): the first box computed for a key is kept. ``h`` is
+        ``hash(feet)``, if known."""
+        ry = round(float(yaw), 12)
+        h = hash(feet) if h is None else h
+        entry = self._boxes.get((h, ry))
+        if entry is not None:
+            if entry[0] is feet or entry[0] == feet:
+                return entry[1]
+            box = self._box_collisions.get((feet, ry))
+            if box is not None:
+                return box
+        c, s = math.cos(yaw), math.sin(yaw)  # libm's, as numpy's cos and sin are
+        if len(feet) == 1:
+            box = self._turned_box(feet[0], c, s, yaw)
+        else:
+            box = self._pair_box(*(Footstep(c * f.x + s * f.y, -s * f.x + c * f.y,
+                                            f.yaw - yaw, f.side) for f in feet))
+        if len(self._boxes) + len(self._box_collisions) > 4096:  # a long walk turns
+            self._boxes.clear()  # through many frames
+            self._box_collisions.clear()
+            self._box_generation += 1
+            self._phase_boxes.clear()
+        if (h, ry) in self._boxes:
+            self._box_collisions[(feet, ry)] = box
+        else:
+            self._boxes[(h, ry)] = (feet, box)
         return box
+
+    def _turned_box(self, f: Footstep, c: float, s: float, yaw: float) -> np.ndarray:
+        """``self._box`` of the footstep ``f`` in the frame turned by ``yaw`` (cosine
+        ``c``, sine ``s``): inner_box's arithmetic on floats."""
+        x, y = c * f.x + s * f.y, -s * f.x + c * f.y
+        turned = f.yaw - yaw
+        g = self.foot
+        a, b = 0.5 * g.zmp_scale * g.length, 0.5 * g.zmp_scale * g.width
+        cos, sin = abs(math.cos(turned)), abs(math.sin(turned))
+        t = min(a / (a * cos + b * sin), b / (a * sin + b * cos))
+        ha, hb = t * a, t * b
+        return np.array([[x - ha, y - hb], [x + ha, y + hb]])
 
     def shift_response(self, times: np.ndarray, footstep: int) -> tuple[np.ndarray, np.ndarray]:
         """How the plan's samples move when footstep ``footstep`` moves by one metre
@@ -338,12 +529,15 @@ class GaitPlan:
         """
         times = np.asarray(times, dtype=float)
         feet, zmp = np.zeros((times.size, 2)), np.zeros(times.size)
-        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
-        for k in np.unique(index):
-            phase, sel = self.phases[k], index == k
-            lam = np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
+        index, lams = self._index_and_lam(times)
+        if lams is not None:
+            return self._shift_on_grid(index, lams, footstep)
+        for k, sel in self._runs(times, index):
+            phase = self.phases[k]
+            lam = (np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
+                   if lams is None else lams[sel])
             w_stance, w_other, w_landing = (float(i == footstep) for i in phase.indices)
-            stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
+            stance, moving = self._phase_constants(k)[:2]
             feet[sel, stance] = w_stance
             if phase.state is WalkState.SINGLE_SUPPORT:
                 s = smoothstep(lam)
@@ -361,9 +555,95 @@ class GaitPlan:
                     zmp[sel] = middle
         return feet, zmp
 
+    def _shift_on_grid(self, index: np.ndarray, lam: np.ndarray, footstep: int
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`shift_response` of sorted samples in the phases ``index`` (N,) at
+        fractions ``lam`` (N,): each phase's case for all samples at once (the
+        same operations per sample), the one that applies chosen per sample."""
+        phases, lengths = self._grid_runs(index)
+        rows = []
+        for k in phases:
+            phase = self.phases[k]
+            w_stance, w_other, w_landing = (float(i == footstep) for i in phase.indices)
+            stance, moving = self._phase_constants(k)[:2]
+            middle = 0.5 * (w_stance + w_other)
+            kind = {WalkState.SINGLE_SUPPORT: 0, WalkState.INITIALIZE: 1,
+                    WalkState.DOUBLE_SUPPORT: 2}.get(phase.state, 3)
+            to = middle if k == len(self.phases) - 2 else w_other  # the last DS closes
+            rows.append((w_stance, w_other, w_landing, middle, to, stance, moving, kind))
+        which = np.repeat(np.arange(len(phases)), lengths)
+        table = np.array(rows)[which]  # (N, 8)
+        ws, wo, wl, middle, to = (table[:, j] for j in range(5))
+        stance, moving, kind = (table[:, j].astype(int) for j in range(5, 8))
+        s = smoothstep(lam)
+        n = np.arange(index.size)
+        feet = np.zeros((index.size, 2))
+        feet[n, stance] = ws
+        feet[n, moving] = np.where(kind == 0, (1 - s) * wo + s * wl, wo)
+        zmp = np.where(kind == 0, ws, np.where(
+            kind == 1, (1 - lam) * middle + lam * ws,
+            np.where(kind == 2, (1 - lam) * ws + lam * to, middle)))
+        return feet, zmp
+
     def phase_at(self, t: float) -> Phase:
         """The phase in force at time ``t`` [s]."""
-        return self.phases[max(int(np.searchsorted(self._starts, t + 1e-9, "right")) - 1, 0)]
+        return self.phases[max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)]
+
+    def _runs(self, times: np.ndarray, index: np.ndarray | None = None
+              ) -> list[tuple[int, slice | np.ndarray]]:
+        """The phases ``times`` (N,) fall in (``index``, if known), ascending, each
+        with the samples in it (a slice where the times are sorted, else a mask)."""
+        if times.size == 0:
+            return []
+        if index is None and times.size <= 8:  # a few times: bisect beats numpy's overhead
+            found = [max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)
+                     for t in times.tolist()]
+            if all(a <= b for a, b in zip(found, found[1:], strict=False)):
+                cuts = [0, *(j for j in range(1, len(found)) if found[j] != found[j - 1]),
+                        len(found)]
+                return [(found[a], slice(a, b)) for a, b in zip(cuts[:-1], cuts[1:],
+                                                                strict=True)]
+            index = np.array(found)
+        if index is None:
+            index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
+        step = np.diff(index)
+        if not np.all(step >= 0):
+            return [(int(k), index == k) for k in np.unique(index)]
+        cuts = [0, *(np.flatnonzero(step) + 1).tolist(), index.size]
+        return [(int(index[a]), slice(a, b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+
+    def _phase_constants(self, k: int) -> tuple:
+        """What sampling phase ``k`` needs that does not depend on the time (computed
+        once per layout): the stance and moving sides, the hip segment's constants
+        (or the standing hip), and the swing's."""
+        c = self._constants.get(k)
+        if c is not None:
+            return c
+        phase = self.phases[k]
+        stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
+        p_st = phase.stance.position
+        if phase.state in (WalkState.SINGLE_SUPPORT, WalkState.DOUBLE_SUPPORT):
+            if phase.state is WalkState.SINGLE_SUPPORT:
+                t0, lift_off = phase.t_start, phase.other
+            else:
+                t0 = phase.t_start - self.timings.single_support_s
+                lift_off = self._lift_off(phase.step)
+            tf = t0 + self.timings.step_s
+            p_h0 = 0.5 * (p_st + lift_off.position)
+            p_hf = 0.5 * (p_st + phase.landing.position)
+            # eq. (3) as lipm_hip_segment evaluates it
+            hip = (p_st, p_st - p_hf, p_h0 - p_st, np.sinh((t0 - tf) * self.omega), t0, tf)
+        else:
+            hip = 0.5 * (phase.stance.position + phase.other.position)
+        swing = None
+        if phase.state is WalkState.SINGLE_SUPPORT:
+            # swing_trajectory's end points and apex (ground at 0 m)
+            p0, p1 = np.append(phase.other.position, 0.0), np.append(phase.landing.position, 0.0)
+            peak = max(p0[2], p1[2]) + self.foot.swing_height
+            swing = (p0[:2], p1[:2] - p0[:2], p0[2], p1[2], peak,
+                     float(wrap(phase.landing.yaw - phase.other.yaw)))
+        c = self._constants[k] = (stance, moving, p_st, phase.other.position, hip, swing)
+        return c
 
     def support_polygon(self, t: float) -> np.ndarray:
         """The true (unshrunk) support polygon at ``t``, of shape (k, 2) [m]."""
@@ -395,74 +675,255 @@ class GaitPlan:
             times: Sample times, of shape (N,) [s].
         """
         times = np.asarray(times, dtype=float)
-        if self._grid is not None and times.size:
-            k = np.rint(times / self._grid)
-            if k.min() >= 0 and np.allclose(k * self._grid, times, rtol=0.0, atol=1e-9):
-                return self._on_grid(k.astype(int))
-        return self._sample(times)
+        k = self._grid_indices(times)
+        return self._sample(times) if k is None else self._on_grid(k)
 
-    def _on_grid(self, k: np.ndarray) -> GaitSample:
-        """Samples at grid indices ``k`` (N,), from the cache (grown as needed)."""
+    def window(self, times: np.ndarray, *derived: str
+               ) -> tuple[GaitSample, tuple[np.ndarray, ...]]:
+        """:meth:`sample`, and the rows of the named :meth:`add_derived` arrays.
+
+        Where ``times`` are consecutive control-grid times the arrays are read-only
+        views of the plan's cache (no copy): for a controller that samples its
+        horizon every cycle and does not write into it. Elsewhere they are
+        computed as :meth:`sample` computes them.
+        """
+        times = np.asarray(times, dtype=float)
+        span = self._consecutive(times)
+        if span is None:
+            k = self._grid_indices(times)
+            if k is None:
+                sample = self._sample(times)
+                return sample, tuple(self._derive[name](sample) for name in derived)
+            span = self._grid_span(k)
+            if span is None:
+                return self._on_grid(k), tuple(self._rows[name][k] for name in derived)
+        first, n = span
+        self._on_grid(np.array([first + n - 1]), views=True)  # grows the cache
+        return (GaitSample(**{f: getattr(self._cache, f)[first:first + n]
+                              for f in GaitSample.__dataclass_fields__}),
+                tuple(self._rows[name][first:first + n] for name in derived))
+
+    def _grid_indices(self, times: np.ndarray) -> np.ndarray | None:
+        """Grid indices (N,) of ``times`` if all lie on the cached grid, else None."""
+        if self._grid is None or not times.size:
+            return None
+        t0 = float(times.flat[0])
+        if not math.isfinite(t0):
+            return None  # the test below fails for it
+        first = round(t0 / self._grid)  # rint of the first time
+        if first < 0 or not abs(first * self._grid - t0) <= 1e-9:
+            return None  # the first time alone fails the test below
+        k = np.rint(times / self._grid)
+        # np.allclose(k * grid, times, rtol=0, atol=1e-9), without its overhead
+        if k.min() >= 0 and np.abs(k * self._grid - times).max() <= 1e-9:
+            return k.astype(int)
+        return None
+
+    def _consecutive(self, times: np.ndarray) -> tuple[int, int] | None:
+        """(first, n) when ``times`` (N,) lie on consecutive grid times, with the
+        test :meth:`_grid_indices` makes (every time within 1e-9 s of its grid
+        time, none before 0), else None (then that test decides)."""
+        grid, n = self._grid, times.size
+        if grid is None or not n or grid < 1e-6 or times.ndim != 1:
+            return None
+        t0 = float(times[0])
+        if not math.isfinite(t0):
+            return None
+        first = round(t0 / grid)
+        if first < 0:
+            return None
+        if self._steps.size < n:
+            self._steps = np.arange(n, dtype=float)
+        k = first + self._steps[:n]  # the grid indices rint(times / grid) then gives
+        if np.abs(k * grid - times).max() <= 1e-9:
+            return first, n
+        return None
+
+    @staticmethod
+    def _grid_span(k: np.ndarray) -> tuple[int, int] | None:
+        """(first, n) when the grid indices ``k`` are consecutive, else None."""
+        first, n = int(k[0]), k.size
+        if k[-1] - first == n - 1 and (n < 3 or np.all(np.diff(k) == 1)):
+            return first, n
+        return None
+
+    def _on_grid(self, k: np.ndarray, views: bool = False) -> GaitSample | None:
+        """Samples at grid indices ``k`` (N,), from the cache (grown as needed);
+        None with ``views`` (the caller slices the grown cache)."""
         have = 0 if self._cache is None else self._cache.times.size
         need = int(k.max()) + 1
+        fields = GaitSample.__dataclass_fields__
         if need > have:
             grown = self._sample(self._grid * np.arange(have, need + 256))  # 256 ahead
-            self._cache = grown if self._cache is None else GaitSample(**{
-                f: np.concatenate([getattr(self._cache, f), getattr(grown, f)])
-                for f in GaitSample.__dataclass_fields__})
-        return GaitSample(**{f: getattr(self._cache, f)[k]
-                             for f in GaitSample.__dataclass_fields__})
+            rows = self._phase_rows(grown.times)
+            rows.update({name: derive(grown) for name, derive in self._derive.items()})
+            if self._cache is None:
+                self._cache, self._rows = grown, rows
+            else:
+                self._cache = GaitSample(**{
+                    f: np.concatenate([getattr(self._cache, f), getattr(grown, f)])
+                    for f in fields})
+                self._rows = {name: np.concatenate([self._rows[name], rows[name]])
+                              for name in rows}
+            for a in (*(getattr(self._cache, f) for f in fields), *self._rows.values()):
+                a.setflags(write=False)
+        if views:
+            return None
+        return GaitSample(**{f: getattr(self._cache, f)[k] for f in fields})
 
-    def _sample(self, times: np.ndarray) -> GaitSample:
-        """:meth:`sample` computed from the phases."""
-        N = times.size
-        out = {name: np.zeros(shape) for name, shape in (
-            ("state", N), ("step", N), ("stance_side", N), ("zmp", (N, 2)),
-            ("zmp_lower", (N, 2)), ("zmp_upper", (N, 2)), ("hip", (N, 2)),
-            ("feet", (N, 2, 3)), ("foot_yaws", (N, 2)))}
+    def _phase_rows(self, times: np.ndarray) -> dict[str, np.ndarray]:
+        """Each time's phase index and fraction of its phase (as the samplers have
+        them)."""
         index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
-        for k in np.unique(index):
-            phase, sel = self.phases[k], index == k
+        starts = self._starts[index]
+        durations = np.array([p.duration for p in self.phases])[index]
+        return {"_phase": index, "_lam": np.clip((times - starts) / durations, 0.0, 1.0)}
+
+    def _cache_rows(self, times: np.ndarray) -> tuple[int, int] | None:
+        """(first, n) when ``times`` is a slice of the cached grid times (a window's
+        own times: the same memory), else None."""
+        cache = self._cache
+        if cache is None or times.ndim != 1 or times.strides != (8,) or not times.size:
+            return None
+        offset = (times.__array_interface__["data"][0]
+                  - cache.times.__array_interface__["data"][0])
+        first, rest = divmod(offset, 8)
+        if rest or first < 0 or first + times.size > cache.times.size:
+            return None
+        return first, times.size
+
+    @staticmethod
+    def _grid_runs(index: np.ndarray) -> tuple[list[int], list[int]]:
+        """The phases of sorted indices (N,) and how many samples each has."""
+        first, last = int(index[0]), int(index[-1])
+        bounds = np.searchsorted(index, np.arange(first, last + 2)).tolist()
+        runs = [(k, b - a) for k, a, b in zip(range(first, last + 1), bounds[:-1],
+                                              bounds[1:], strict=True) if b > a]
+        return [k for k, _ in runs], [n for _, n in runs]
+
+    def _index_and_lam(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Phase index per time, and (on the grid) each one's fraction of its phase."""
+        rows = self._cache_rows(times)
+        if rows is not None and rows[0] + rows[1] <= self._rows["_phase"].size:
+            first, n = rows
+            return self._rows["_phase"][first:first + n], self._rows["_lam"][first:first + n]
+        k = self._grid_indices(times)
+        if k is not None:
+            self._on_grid(k, views=True)
+            span = self._grid_span(k)
+            if span is not None:
+                first, n = span
+                return (self._rows["_phase"][first:first + n],
+                        self._rows["_lam"][first:first + n])
+        index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
+        return index, None
+
+    def sample_feet(self, times: np.ndarray) -> FeetSample:
+        """:meth:`sample`'s feet, their headings, the ZMP, the state and the support
+        foot alone (the rest is not computed)."""
+        times = np.asarray(times, dtype=float)
+        k = self._grid_indices(times)
+        if k is None:
+            if times.size <= 8:
+                return self._few_feet(times)
+            return self._sample(times, feet_only=True)
+        s = self._on_grid(k)
+        return FeetSample(s.state, s.stance_side, s.zmp, s.feet, s.foot_yaws)
+
+    def _few_feet(self, times: np.ndarray) -> FeetSample:
+        """:meth:`_sample` (``feet_only``) of a few times on floats: the same
+        operations, one time at a time (numpy's clip, minimum and maximum written
+        out, signed zeros included)."""
+        runs = self._runs(times)
+        if not all(isinstance(sel, slice) for _, sel in runs):  # unsorted times
+            return self._sample(times, feet_only=True)
+        state, stance_side, zmp, feet, foot_yaws = [], [], [], [], []
+        for k, sel in runs:
+            phase = self.phases[k]
+            stance, moving, p_stance, p_other, _, swing = self._phase_constants(k)
+            t0, duration = phase.t_start, phase.duration
+            (zf0, zf1), (zt0, zt1) = phase.zmp_from.tolist(), phase.zmp_to.tolist()
+            sx, sy = p_stance.tolist()
+            for t in times[sel].tolist():
+                lam = (t - t0) / duration
+                lam = 0.0 if lam < 0.0 else (1.0 if lam > 1.0 else lam)  # np.clip
+                state.append(phase.state)
+                stance_side.append(stance)
+                zmp.append(((1 - lam) * zf0 + lam * zt0, (1 - lam) * zf1 + lam * zt1))
+                foot, yaw = [None, None], [0.0, 0.0]
+                foot[stance], yaw[stance] = (sx, sy, 0.0), phase.stance.yaw
+                if swing is not None:
+                    start, travel, z0, z1, peak, turn = swing
+                    along = lam * lam * (3.0 - 2.0 * lam)  # smoothstep
+                    up = 2.0 * lam
+                    up = up if up < 1.0 else 1.0  # np.minimum
+                    down = 2.0 * lam - 1.0
+                    down = down if down > 0.0 else 0.0  # np.maximum
+                    if lam <= 0.5:
+                        z = z0 + up * up * (3.0 - 2.0 * up) * (peak - z0)
+                    else:
+                        z = peak + down * down * (3.0 - 2.0 * down) * (z1 - peak)
+                    foot[moving] = (start[0] + along * travel[0],
+                                    start[1] + along * travel[1], z)
+                    yaw[moving] = phase.other.yaw + along * turn
+                else:
+                    foot[moving] = (*p_other.tolist(), 0.0)
+                    yaw[moving] = phase.other.yaw
+                feet.append(foot)
+                foot_yaws.append(yaw)
+        return FeetSample(np.array(state, dtype=int), np.array(stance_side, dtype=int),
+                          np.array(zmp, dtype=float).reshape(-1, 2),
+                          np.array(feet, dtype=float).reshape(-1, 2, 3),
+                          np.array(foot_yaws, dtype=float).reshape(-1, 2))
+
+    def _sample(self, times: np.ndarray, feet_only: bool = False) -> GaitSample | FeetSample:
+        """:meth:`sample` (or :meth:`sample_feet`) computed from the phases."""
+        N = times.size
+        state, step, stance_side = (np.zeros(N, dtype=int) for _ in range(3))
+        zmp, zmp_lower, zmp_upper, hip = (np.zeros((N, 2)) for _ in range(4))
+        feet, foot_yaws = np.zeros((N, 2, 3)), np.zeros((N, 2))
+        for k, sel in self._runs(times):
+            phase = self.phases[k]
+            stance, moving, p_stance, p_other, hip_c, swing = self._phase_constants(k)
             t = times[sel]
             lam = np.clip((t - phase.t_start) / phase.duration, 0.0, 1.0)[:, None]
-            out["state"][sel] = phase.state
-            out["step"][sel] = phase.step
-            out["stance_side"][sel] = side_index(phase.stance.side)
-            out["zmp"][sel] = (1 - lam) * phase.zmp_from + lam * phase.zmp_to
-            box = (1 - lam[:, :, None]) * phase.box_from + lam[:, :, None] * phase.box_to
-            out["zmp_lower"][sel], out["zmp_upper"][sel] = box[:, 0], box[:, 1]
-            out["hip"][sel] = self._hip(phase, t)
-            stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
-            out["feet"][sel, stance, :2] = phase.stance.position
-            out["foot_yaws"][sel, stance] = phase.stance.yaw
-            if phase.state is WalkState.SINGLE_SUPPORT:
-                out["feet"][sel, moving] = swing_trajectory(
-                    phase.other.position, phase.landing.position, self.foot.swing_height,
-                    lam[:, 0])
-                turn = float(wrap(phase.landing.yaw - phase.other.yaw))
-                out["foot_yaws"][sel, moving] = phase.other.yaw + smoothstep(lam[:, 0]) * turn
+            state[sel] = phase.state
+            step[sel] = phase.step
+            stance_side[sel] = stance
+            zmp[sel] = (1 - lam) * phase.zmp_from + lam * phase.zmp_to
+            if not feet_only:
+                box = (1 - lam[:, :, None]) * phase.box_from + lam[:, :, None] * phase.box_to
+                zmp_lower[sel], zmp_upper[sel] = box[:, 0], box[:, 1]
+                hip[sel] = self._hip(hip_c, t)
+            feet[sel, stance, :2] = p_stance
+            foot_yaws[sel, stance] = phase.stance.yaw
+            if swing is not None:  # swing_trajectory and swing_height, inline
+                start, travel, z0, z1, peak, turn = swing
+                s = lam[:, 0]
+                along = smoothstep(s)
+                feet[sel, moving, :2] = start + along[..., None] * travel
+                rising = z0 + smoothstep(np.minimum(2.0 * s, 1.0)) * (peak - z0)
+                falling = peak + smoothstep(np.maximum(2.0 * s - 1.0, 0.0)) * (z1 - peak)
+                feet[sel, moving, 2] = np.where(s <= 0.5, rising, falling)
+                foot_yaws[sel, moving] = phase.other.yaw + along * turn
             else:
-                out["feet"][sel, moving, :2] = phase.other.position
-                out["foot_yaws"][sel, moving] = phase.other.yaw
-        leg_masses = 0.5 * (out["feet"][:, :, :2] + out["hip"][:, None, :])
-        return GaitSample(times=times, leg_masses=leg_masses,
-                          **{k: (v.astype(int) if k in ("state", "step", "stance_side") else v)
-                             for k, v in out.items()})
+                feet[sel, moving, :2] = p_other
+                foot_yaws[sel, moving] = phase.other.yaw
+        if feet_only:
+            return FeetSample(state, stance_side, zmp, feet, foot_yaws)
+        leg_masses = 0.5 * (feet[:, :, :2] + hip[:, None, :])
+        return GaitSample(times=times, state=state, step=step, stance_side=stance_side,
+                          zmp=zmp, zmp_lower=zmp_lower, zmp_upper=zmp_upper, hip=hip,
+                          feet=feet, foot_yaws=foot_yaws, leg_masses=leg_masses)
 
-    def _hip(self, phase: Phase, t: np.ndarray) -> np.ndarray:
-        if phase.state not in (WalkState.SINGLE_SUPPORT, WalkState.DOUBLE_SUPPORT):
-            middle = 0.5 * (phase.stance.position + phase.other.position)
-            return np.broadcast_to(middle, (t.size, 2))
-        if phase.state is WalkState.SINGLE_SUPPORT:
-            t0, lift_off = phase.t_start, phase.other
-        else:
-            t0 = phase.t_start - self.timings.single_support_s
-            lift_off = self._lift_off(phase.step)
-        stance = phase.stance.position
-        return lipm_hip_segment(
-            t, t0, t0 + self.timings.step_s, stance,
-            0.5 * (stance + lift_off.position), 0.5 * (stance + phase.landing.position),
-            self.omega)
+    def _hip(self, constants, t: np.ndarray) -> np.ndarray:
+        """The hip reference at times ``t`` (n,) of one phase, from its constants."""
+        if not isinstance(constants, tuple):
+            return constants  # standing between the feet
+        p_st, a, b, den, t0, tf = constants  # eq. (3), as lipm_hip_segment evaluates it
+        tt = t[:, None]
+        return p_st + (a * np.sinh((tt - t0) * self.omega)
+                       + b * np.sinh((tt - tf) * self.omega)) / den
 
     def _lift_off(self, step: int) -> Footstep:
         """Where the swing foot of ``step`` lifted off."""
