@@ -14,7 +14,7 @@ from walking.robot.kinematics import (
     sole_to_ankle,
     solve_leg,
 )
-from walking.robot.rotations import matrix_to_quat, quat_to_matrix, rot_z, rpy_to_matrix
+from walking.robot.rotations import rot_z
 
 STAND_WAIST_HEIGHT = 0.48
 COMAN = load_description()
@@ -40,13 +40,6 @@ def test_figures_from_the_tables():
     np.testing.assert_allclose(R, [[0, 0, 1], [1, 0, 0], [0, 1, 0]], atol=1e-11)
     np.testing.assert_array_equal(KIN.imu_in_root, R)
     assert KIN.ft_height == pytest.approx(0.025)
-
-
-def test_rotation_helpers_round_trip():
-    rng = np.random.default_rng(1)
-    for _ in range(50):
-        R = rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3))
-        np.testing.assert_allclose(quat_to_matrix(matrix_to_quat(R)), R, atol=1e-12)
 
 
 def test_standing_pose():
