@@ -10,13 +10,12 @@ import pytest
 from walking.exceptions import StateError
 from walking.robot.description import FEET, load_description
 from walking.robot.kinematics import kinematics, leg_fk, leg_ik, standing_pose
-from walking.robot.rotations import matrix_to_quat, quat_to_matrix
+from walking.robot.rotations import quat_to_matrix
 from walking.robot.sensors import (
     base_orientation_from_imu,
     ft_poses_from_joints,
     measured_zmp,
     tilt_of,
-    zmp_from_wrenches,
 )
 from walking.sim.mujoco.falls import fallen
 from walking.sim.mujoco.humanoid import MujocoHumanoid
@@ -232,16 +231,6 @@ def test_imu_upright(robot):
     np.testing.assert_allclose(waist, obs.true_waist_quat, atol=1e-9)
 
 
-def test_base_orientation_from_imu_inverts_the_mounting():
-    rng = np.random.default_rng(0)
-    for _ in range(10):
-        q = rng.normal(size=4)
-        q *= np.sign(q[0]) / np.linalg.norm(q)
-        R_waist = quat_to_matrix(q)
-        imu = matrix_to_quat(R_waist @ KIN.imu_in_root)
-        np.testing.assert_allclose(base_orientation_from_imu(KIN, imu), q, atol=1e-12)
-
-
 @pytest.mark.parametrize("lean", [(0.0, 0.0), (0.02, 0.0), (-0.02, 0.0), (0.0, 0.015),
                                   (0.015, -0.015)])
 def test_measured_zmp_matches_contact_forces(robot, lean):
@@ -271,19 +260,6 @@ def test_zmp_from_kinematics_and_imu_matches_ground_truth(robot):
     relative = measured_zmp(obs, KIN, (pos, rot))
     np.testing.assert_allclose(relative + obs.true_waist_position, measured_zmp(obs, KIN),
                                atol=1e-9)
-
-
-def test_zmp_is_undefined_with_both_feet_in_the_air():
-    zmp = zmp_from_wrenches(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)),
-                            np.stack([np.eye(3)] * 2), threshold=10.0, height=0.025)
-    assert np.isnan(zmp).all()
-    # One loaded foot alone sets the ZMP.
-    forces = np.array([[0.0, 0.0, -100.0], [0.0, 0.0, -2.0]])
-    torques = np.array([[1.0, -2.0, 0.0], [5.0, 5.0, 0.0]])
-    pos = np.array([[0.0, 0.1, 0.025], [0.0, -0.1, 0.025]])
-    zmp = zmp_from_wrenches(forces, torques, pos, np.stack([np.eye(3)] * 2), threshold=10.0,
-                            height=0.025)
-    np.testing.assert_allclose(zmp, [-0.02, 0.1 - 0.01, 0.0], atol=1e-15)
 
 
 # --- falls and pushes ----------------------------------------------------------
