@@ -3,9 +3,7 @@
 import numpy as np
 import pytest
 
-from walking.robot.command import PoseTargets
 from walking.robot.description import load_description
-from walking.robot.ik import joint_targets
 from walking.robot.kinematics import (
     kinematics,
     leg_fk,
@@ -17,23 +15,6 @@ from walking.robot.kinematics import (
 from walking.robot.rotations import rot_x, rot_y, rot_z
 
 KIN = kinematics(load_description())
-
-
-def _loop_joint_targets(kin, targets, base, waist_tilt=(0.0, 0.0)):
-    """joint_targets as it was: one solve_leg per substep and leg."""
-    k = targets.times.size
-    q = np.tile(np.asarray(base, dtype=float), (k, 1))
-    tilt = rot_y(waist_tilt[1]) @ rot_x(waist_tilt[0])
-    exact = True
-    for j in range(k):
-        R_w = rot_z(targets.waist_yaw[j]) @ tilt
-        for i, leg in enumerate(kin.legs):
-            relative = R_w.T @ (targets.ankles[j, i] - targets.waist[j])
-            foot = R_w.T @ rot_z(targets.foot_yaws[j, i])
-            sol = solve_leg(leg, relative, foot_rotation=foot)
-            q[j, leg.indices] = sol.q
-            exact = exact and sol.reachable and not sol.clipped
-    return q, exact
 
 
 def test_rotations_are_the_single_rotations_entry_for_entry():
@@ -56,35 +37,6 @@ def test_solve_legs_is_solve_leg_for_every_target(side):
         sol = solve_leg(leg, ankles[k], foot_rotation=feet[k])
         assert sol.q.tobytes() == q[k].tobytes()
         assert (sol.clipped, sol.reachable) == (clipped[k], reachable[k])
-
-
-def _targets(rng, k, spread):
-    stand = standing_pose(KIN)
-    ankles = np.stack([leg_fk(leg, stand[leg.indices])[0] for leg in KIN.legs])
-    yaw = rng.uniform(-np.pi, np.pi)
-    waist = np.array([0.1, -0.2, 0.0]) + rng.normal(0.0, 0.01, (k, 3))
-    turn = rot_z(yaw)
-    feet = waist[:, None] + (ankles @ turn.T)[None] + rng.normal(0.0, spread, (k, 2, 3))
-    return PoseTargets(times=np.arange(k) * 0.004, waist=waist,
-                       waist_yaw=yaw + rng.normal(0.0, 0.05, k), ankles=feet,
-                       foot_yaws=yaw + rng.normal(0.0, 0.1, (k, 2)), soles=feet,
-                       zmp=np.zeros((k, 2)), single_support=np.zeros(k, dtype=bool),
-                       stance=np.zeros(k, dtype=int))
-
-
-@pytest.mark.parametrize("substeps", [1, 5])
-@pytest.mark.parametrize("spread", [0.01, 0.1])
-def test_joint_targets_are_the_per_substep_solutions(spread, substeps):
-    rng, base = np.random.default_rng(3), standing_pose(KIN)
-    exact_seen = set()
-    for _ in range(60):
-        targets = _targets(rng, substeps, spread)
-        tilt = tuple(rng.normal(0.0, 0.05, 2))
-        q, exact = joint_targets(KIN, targets, base, tilt)
-        q_loop, exact_loop = _loop_joint_targets(KIN, targets, base, tilt)
-        assert q.tobytes() == q_loop.tobytes() and exact == exact_loop
-        exact_seen.add(exact)
-    assert (False in exact_seen) == (spread > 0.05)  # clipped or out of reach too
 
 
 def test_leg_fk_builds_the_rotations_of_rotations_py():

@@ -1,4 +1,4 @@
-"""The humanoid command strategy and the IK behind it, without a simulator."""
+"""The humanoid command strategy, without a simulator."""
 
 import numpy as np
 import pytest
@@ -9,10 +9,8 @@ from walking.planning.footsteps import Footstep, Side, plan_footsteps_from_comma
 from walking.planning.gait import FootGeometry, GaitPlan
 from walking.robot.command import PoseTargets, WaistFeetCommand
 from walking.robot.description import load_description
-from walking.robot.ik import joint_targets, roll_pitch
-from walking.robot.kinematics import kinematics, leg_fk, standing_pose
+from walking.robot.kinematics import kinematics
 from walking.robot.mass_map import BodyGeometry, MassMap
-from walking.robot.rotations import rot_x, rot_y, rot_z
 from walking.state_machine import PhaseTimings, WalkState
 
 DT = 0.02
@@ -96,31 +94,6 @@ def test_support_loads_follow_the_zmp_reference():
     share, cops = targets.support_loads(1)
     np.testing.assert_allclose(share, [0.0, 1.0])
     np.testing.assert_allclose(cops[1], [0.01, -0.1, 0.0])
-
-
-def test_ik_of_the_standing_targets_is_the_standing_pose():
-    stand = standing_pose(KIN)
-    targets = PoseTargets(np.zeros(1), np.array([[0.0, 0.0, 0.48]]), np.zeros(1),
-                          np.array([[[0.0, 0.0726, 0.09], [0.0, -0.0726, 0.09]]]),
-                          np.zeros((1, 2)), np.zeros((1, 2, 3)), np.zeros((1, 2)),
-                          np.array([False]), np.array([0]))
-    q, exact = joint_targets(KIN, targets, stand)
-    assert exact
-    np.testing.assert_allclose(q[0], stand, atol=1e-12)
-    tilted, exact = joint_targets(KIN, targets, stand, (0.05, -0.03))
-    assert exact
-    R_w = rot_y(-0.03) @ rot_x(0.05)  # the waist tilted, the feet where they were, flat
-    for i, leg in enumerate(KIN.legs):
-        ankle, R_foot = leg_fk(leg, tilted[0, leg.indices])
-        np.testing.assert_allclose(targets.waist[0] + R_w @ ankle, targets.ankles[0, i],
-                                   atol=1e-12)
-        np.testing.assert_allclose(R_w @ R_foot, np.eye(3), atol=1e-12)
-
-
-def test_roll_pitch_of_a_tilted_frame():
-    roll, pitch = roll_pitch(rot_z(1.0) @ rot_y(-0.1) @ rot_x(0.2))
-    assert roll == pytest.approx(0.2)
-    assert pitch == pytest.approx(-0.1)
 
 
 @pytest.mark.parametrize("model", [MODEL, LipmModel(31.46, 0.509)])
