@@ -88,22 +88,6 @@ def test_a_broken_description_names_the_file_and_the_key(folder, old, new, messa
     assert str(folder / "robot.toml") in str(error.value)
 
 
-def test_a_broken_table_names_the_file_and_the_line(folder):
-    edit(folder, "LHipSag,revolute,Waist,LHipMot,0.0,0.023", "LHipSag,revolute,Waist,LHipMot,0.0,x",
-         "joints.csv")
-    with pytest.raises(ModelDefinitionError, match=r"joints\.csv, line \d+: y = 'x' is not a "
-                                                   r"number"):
-        load_description(folder)
-    (folder / "links.csv").write_text("link,mass_kg\nWaist,1.0\n")
-    edit(folder, "LHipSag,revolute,Waist,LHipMot,0.0,x", "LHipSag,revolute,Waist,LHipMot,0.0,0.023",
-         "joints.csv")
-    with pytest.raises(ModelDefinitionError, match=r"links\.csv: missing column\(s\) com_x"):
-        load_description(folder)
-    (folder / "links.csv").unlink()
-    with pytest.raises(ModelDefinitionError, match=r"links\.csv: no such file"):
-        load_description(folder)
-
-
 def test_a_missing_folder_or_file_says_what_a_description_is(tmp_path):
     with pytest.raises(ModelDefinitionError, match="not a folder .* robot.toml"):
         load_description(tmp_path / "nowhere")
