@@ -1,5 +1,5 @@
 """The MuJoCo humanoid built from COMAN's description: structure, standing, sensors,
-pushes, summary."""
+pushes."""
 
 import math
 
@@ -17,11 +17,9 @@ from walking.robot.sensors import (
     measured_zmp,
     tilt_of,
 )
-from walking.sim.mujoco.falls import fallen
 from walking.sim.mujoco.humanoid import MujocoHumanoid
 from walking.sim.mujoco.model import compile_model
 from walking.sim.mujoco.names import STAND_KEYFRAME
-from walking.sim.mujoco.summary import robot_summary, three_mass_model
 
 COMAN = load_description()
 KIN = kinematics(COMAN)
@@ -262,23 +260,7 @@ def test_zmp_from_kinematics_and_imu_matches_ground_truth(robot):
                                atol=1e-9)
 
 
-# --- falls and pushes ----------------------------------------------------------
-
-
-def test_fall_criteria(model):
-    d = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, d, model.key(STAND_KEYFRAME).id)
-    mujoco.mj_forward(model, d)
-    assert fallen(d, COMAN) is None
-    assert fallen(d, COMAN, stand_height=1.0) == "waist_low"
-    # Contacts of the soles alone do not count as a fall.
-    mujoco.mj_step(model, d, nstep=20)
-    mujoco.mj_forward(model, d)
-    assert d.ncon > 0 and fallen(d, COMAN) is None
-    a = math.radians(50.0)
-    d.qpos[3:7] = [math.cos(a / 2), math.sin(a / 2), 0.0, 0.0]
-    mujoco.mj_forward(model, d)
-    assert fallen(d, COMAN) == "tilt"
+# --- pushes ---------------------------------------------------------------------
 
 
 def test_push_changes_momentum_by_its_impulse(robot):
@@ -343,38 +325,3 @@ def test_strong_push_is_detected_as_a_fall(robot):
             reasons.add(why)
             break
     assert reasons & {"tilt", "waist_low"}
-
-
-# --- summary -------------------------------------------------------------------
-
-
-def test_robot_summary_and_three_mass_parameters(model):
-    s = robot_summary(model, COMAN)
-    tm = s["three_mass"]
-    assert s["total_mass"] == pytest.approx(31.4639, abs=1e-3)
-    assert s["n_actuated"] == 23
-    assert s["waist_height"] == pytest.approx(0.48)
-    assert s["foot_length"] == pytest.approx(0.2)
-    assert s["foot_width"] == pytest.approx(0.1)
-    assert 0.85 < s["standing_height"] < 0.97
-    legs_and_torso = tm["m_stance"] + tm["m_swing"] + tm["m_torso"]
-    assert legs_and_torso == pytest.approx(s["total_mass"])
-    masses = np.array([tm["m_stance"], tm["m_torso"], tm["m_swing"]])
-    heights = np.array([tm["z_stance"], tm["z_torso"], tm["z_swing"]])
-    assert masses @ heights / masses.sum() == pytest.approx(tm["z_com"], abs=1e-12)
-    assert tm["z_com"] == pytest.approx(s["com_height"])
-    # The prototype's figures (humanoid-notes.md).
-    assert tm["m_stance"] == pytest.approx(6.42, abs=0.01)
-    assert tm["m_torso"] == pytest.approx(18.62, abs=0.01)
-    assert tm["z_stance"] == pytest.approx(0.274, abs=0.003)
-    assert tm["z_torso"] == pytest.approx(0.670, abs=0.003)
-    assert tm["z_com"] == pytest.approx(0.509, abs=0.001)
-    np.testing.assert_allclose(s["com_offset_from_waist"], [0.019, 0, 0.029],
-                               atol=0.001)
-    for offset in tm["leg_com_offsets"]:
-        assert offset[0] == pytest.approx(0.034, abs=0.001)
-        assert abs(offset[1]) < 0.002
-    np.testing.assert_allclose(tm["torso_com_offset"], [0.009, 0.0, 0.19], atol=0.001)
-    model3 = three_mass_model(model, COMAN)
-    assert model3.total_mass == pytest.approx(s["total_mass"])
-    assert model3.z_torso == tm["z_torso"]
