@@ -383,12 +383,16 @@ def _parse(folder: Path) -> RobotDescription:
     stand.done()
 
     gains = top.table("gains")
+    torque_limit = gains.number("torque_limit_nm", positive=True)
+    # One rule for every servo: the torque limit at a saturation error, and a
+    # derivative time (robot.toml's [gains] says why).
+    errors = gains.table("saturation_error_rad")
+    derivative = gains.number("derivative_time_s", nonnegative=True)
     servo = {}
     for group in ("leg", "upper"):
-        g = gains.table(group)
-        servo[group] = Gains(g.number("kp", positive=True), g.number("kv", nonnegative=True))
-        g.done()
-    torque_limit = gains.number("torque_limit_nm", positive=True)
+        kp = torque_limit / errors.number(group, positive=True)
+        servo[group] = Gains(kp, kp * derivative)
+    errors.done()
     armature = gains.number("armature", nonnegative=True)
     damping = gains.number("damping", nonnegative=True)
     gains.done()

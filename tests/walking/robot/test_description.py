@@ -67,7 +67,7 @@ def test_a_copy_loads_the_same_and_is_read_again_when_edited(folder):
     ('joints = ["LShSag", "LShLat", "LShYaw", "LElbj"]', 'joints = ["LShSag"]\nhand = 1',
      r"arms\.left\.hand: unknown key"),
     ("[legs.right]", "[legs.middle]", r"legs\.middle: unknown leg"),
-    ("kp = 1000.0", "kp = -1000.0", r"gains\.leg\.kp: must be positive"),
+    ("leg = 0.05", "leg = -0.05", r"gains\.saturation_error_rad\.leg: must be positive"),
     ("torque_limit_nm = 50.0", 'torque_limit_nm = "50"',
      r"gains\.torque_limit_nm: must be a finite number, got '50'"),
     ("condim = 3", "condim = 2", r"contact\.condim: must be 1, 3, 4 or 6"),

@@ -3,11 +3,15 @@
 Any robot description (``walking.robot.description``) built by
 ``walking.sim.mujoco.model``; COMAN by default.
 
-The joint PD runs inside MuJoCo's position actuators at the physics rate, so a
-control period is one ``mj_step(m, d, nstep=k)`` call (split where a push
-starts or ends inside it); :meth:`MujocoHumanoid.step_targets`
-feeds a sequence of targets over the period, one per equal slice of it (a
-controller interpolating within its period). Pushes act on the waist body through
+Each joint is torque-controlled inside MuJoCo at the physics rate
+(``walking.sim.mujoco.model.add_joint_actuators``): an impedance about a target
+that MuJoCo ramps, plus a feed-forward torque, their sum clamped to the torque
+limit. A control period is one ``mj_step(m, d, nstep=k)`` call (split where a
+push starts or ends inside it): :meth:`MujocoHumanoid.step_ramp` ramps the
+targets to the period's end values (or through a few, one per equal slice) with
+the period's feed-forward torques; :meth:`MujocoHumanoid.step` and
+:meth:`MujocoHumanoid.step_targets` hold targets (steps), as a position servo
+would. Pushes act on the waist body through
 ``xfrc_applied`` during windows of physics steps ``[start, start + duration)``;
 there may be several (a ramp of pushes), and overlapping ones add up.
 
@@ -25,6 +29,7 @@ says ``"simulation diverged"``. MuJoCo's warnings go to Python's ``logging``
 ``MUJOCO_LOG.TXT`` into the current directory.
 """
 
+import copy
 import logging
 from dataclasses import dataclass
 
@@ -80,6 +85,8 @@ class HumanoidObservation:
         push_force: External force on the waist in the last physics step (3,) [N].
         true_leg_coms: Ground truth: each leg's COM (the subtree from its leg link,
             the hip pitch joint's child, down), (2, 3) [m].
+        true_sole_velocities: Ground truth: each sole frame's linear velocity
+            (2, 3) [m/s], world frame.
     """
 
     time: float
@@ -99,6 +106,7 @@ class HumanoidObservation:
     true_ft_rotations: np.ndarray
     push_force: np.ndarray
     true_leg_coms: np.ndarray | None = None
+    true_sole_velocities: np.ndarray | None = None
 
 
 def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
@@ -118,7 +126,8 @@ class MujocoHumanoid:
     def __init__(self, model: mujoco.MjModel | None = None,
                  description: RobotDescription | None = None) -> None:
         self.description = d = load_description() if description is None else description
-        self.model = compile_model(d) if model is None else model
+        # a private copy: the servos' gains change at run time (set_stiffness)
+        self.model = compile_model(d) if model is None else copy.deepcopy(model)
         self.data = mujoco.MjData(self.model)
         m = self.model
         self._waist = m.body(d.root).id
@@ -132,6 +141,19 @@ class MujocoHumanoid:
         self._acc = _sensor_slice(m, N.IMU_ACC_SENSOR)
         self._force = [_sensor_slice(m, leg.force_sensor) for leg in d.legs]
         self._torque = [_sensor_slice(m, leg.torque_sensor) for leg in d.legs]
+        self._n = n = len(d.actuated)
+        servos = np.array([m.actuator(j).id for j in d.actuated])
+        motors = np.array([m.actuator(N.feedforward_actuator(j)).id for j in d.actuated])
+        if not (np.array_equal(servos, np.arange(n))
+                and np.array_equal(motors, np.arange(n, 2 * n))):
+            raise StateError("the model's actuators must be the joints' servos, then their "
+                             "feed-forward motors (walking.sim.mujoco.model)")
+        self._servo, self._ff = slice(0, n), slice(n, 2 * n)
+        self._act = m.actuator_actadr[servos]
+        self._act_lo, self._act_hi = m.actuator_actrange[servos].T
+        self._dofs = m.jnt_dofadr[[m.joint(j).id for j in d.actuated]]
+        self._kp = m.actuator_gainprm[servos, 0].copy()
+        self._kv = -m.actuator_biasprm[servos, 2].copy()
         self._steps = 0
         self._pushes: list[tuple[int, int, np.ndarray]] = []
         self._fresh = False
@@ -156,6 +178,7 @@ class MujocoHumanoid:
     def reset(self, keyframe: str = N.STAND_KEYFRAME) -> HumanoidObservation:
         """Restart from a keyframe (state and actuator targets), with no push."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key(keyframe).id)
+        self.set_stiffness(np.ones(self._n))
         self._steps = int(round(self.data.time / self.dt))
         self._pushes = []
         self._fresh = False
@@ -179,39 +202,123 @@ class MujocoHumanoid:
         """Push the waist with ``force`` (3,) [N] from now for ``duration`` [s]."""
         self.set_push(self._steps * self.dt, duration, force)
 
-    def step(self, joint_targets: np.ndarray, duration: float) -> HumanoidObservation:
-        """Hold joint targets (nu,) [rad] for ``round(duration / dt)`` physics steps."""
-        targets = np.asarray(joint_targets, dtype=float)
-        if targets.shape != (self.model.nu,) or not np.all(np.isfinite(targets)):
-            raise StateError(
-                f"joint targets must be {self.model.nu} finite numbers, got shape "
-                f"{targets.shape}"
-            )
-        self.data.ctrl[:] = targets
+    @property
+    def n_joints(self) -> int:
+        """Number of actuated joints (each has a servo and a feed-forward motor)."""
+        return self._n
+
+    @property
+    def targets(self) -> np.ndarray:
+        """The servos' current joint targets (n_joints,) [rad] (their activations)."""
+        return self.data.act[self._act].copy()
+
+    @property
+    def joint_torques(self) -> np.ndarray:
+        """Each actuated joint's total actuator torque (n_joints,) [N m] in the last
+        physics step: servo plus feed-forward, clamped to the torque limit."""
+        return self.data.qfrc_actuator[self._dofs].copy()
+
+    @property
+    def damping(self) -> np.ndarray:
+        """The servos' current damping kv (n_joints,) [N m s/rad]."""
+        return -self.model.actuator_biasprm[self._servo, 2].copy()
+
+    def set_stiffness(self, scale: np.ndarray) -> None:
+        """Scale each servo's stiffness (n_joints,) from its nominal kp, and its damping
+        kv by the square root of that (the same damping ratio on the same inertia),
+        from the next physics step on; :meth:`reset` restores the nominal gains."""
+        scale = self._check(scale, "stiffness scales")
+        if np.any(scale <= 0):
+            raise StateError(f"stiffness scales must be positive, got {scale}")
+        kp, kv = self._kp * scale, self._kv * np.sqrt(scale)
+        m = self.model
+        m.actuator_gainprm[self._servo, 0] = kp
+        m.actuator_biasprm[self._servo, 1] = -kp
+        m.actuator_biasprm[self._servo, 2] = -kv
+
+    def _check(self, values: np.ndarray, what: str, rows: bool = False) -> np.ndarray:
+        a = np.asarray(values, dtype=float)
+        shape_ok = (a.ndim == 2 and a.shape[1] == self._n and len(a)) if rows else (
+            a.shape == (self._n,))
+        if not shape_ok or not np.all(np.isfinite(a)):
+            want = f"(k, {self._n})" if rows else f"{self._n}"
+            raise StateError(f"{what} must be {want} finite numbers, got shape {a.shape}")
+        return a
+
+    def _set_feedforward(self, feedforward: np.ndarray | None) -> None:
+        self.data.ctrl[self._ff] = (0.0 if feedforward is None
+                                    else self._check(feedforward, "feed-forward torques"))
+
+    def step(self, joint_targets: np.ndarray, duration: float,
+             feedforward: np.ndarray | None = None) -> HumanoidObservation:
+        """Hold joint targets (n_joints,) [rad] for ``round(duration / dt)`` physics
+        steps (the servos' targets jump there), with feed-forward torques (n_joints,)
+        [N m] (default none)."""
+        targets = self._check(joint_targets, "joint targets")
+        self._set_feedforward(feedforward)
+        self._hold(targets)
         self._advance(max(int(round(duration / self.dt)), 1))
         return self.observation()
 
-    def step_targets(self, joint_targets: np.ndarray, duration: float
-                     ) -> HumanoidObservation:
-        """Apply k joint-target vectors (k, nu) [rad] in turn over ``duration`` [s].
+    def _hold(self, targets: np.ndarray) -> None:
+        self.data.act[self._act] = np.clip(targets, self._act_lo, self._act_hi)
+        self.data.ctrl[self._servo] = 0.0
+
+    def step_targets(self, joint_targets: np.ndarray, duration: float,
+                     feedforward: np.ndarray | None = None) -> HumanoidObservation:
+        """Apply k joint-target vectors (k, n_joints) [rad] in turn over ``duration``
+        [s], each held (a step) during its slice.
 
         The ``round(duration / dt)`` physics steps are split into k slices as equal
         as whole steps allow; target j is held during slice j.
         """
-        targets = np.asarray(joint_targets, dtype=float)
-        if (targets.ndim != 2 or targets.shape[1] != self.model.nu or not len(targets)
-                or not np.all(np.isfinite(targets))):
-            raise StateError(
-                f"joint targets must be (k, {self.model.nu}) finite numbers, got shape "
-                f"{targets.shape}"
-            )
-        n = max(int(round(duration / self.dt)), 1)
-        bounds = np.round(np.linspace(0, n, len(targets) + 1)).astype(int)
-        for target, a, b in zip(targets, bounds[:-1], bounds[1:], strict=True):
+        targets = self._check(joint_targets, "joint targets", rows=True)
+        self._set_feedforward(feedforward)
+        for target, a, b in zip(targets, *self._slices(len(targets), duration), strict=True):
             if b > a:
-                self.data.ctrl[:] = target
+                self._hold(target)
                 self._advance(int(b - a))
         return self.observation()
+
+    def ankle_wrenches(self) -> tuple[np.ndarray, np.ndarray]:
+        """The raw ankle F/T forces and torques (2, 3) of the last physics step, as
+        MuJoCo left them (no ``mj_forward``: one physics step old, cheap)."""
+        s = self.data.sensordata
+        return (np.stack([s[f] for f in self._force]),
+                np.stack([s[t] for t in self._torque]))
+
+    def step_ramp(self, joint_targets: np.ndarray, duration: float,
+                  feedforward: np.ndarray | None = None, observe: bool = True
+                  ) -> HumanoidObservation | None:
+        """Ramp the servos' targets through k joint-target vectors (k, n_joints) (or
+        one, (n_joints,)) [rad] over ``duration`` [s], with feed-forward torques
+        (n_joints,) [N m] held over it (default none).
+
+        Each target is reached at the end of its slice (the period split as
+        :meth:`step_targets` splits it), linearly from where the previous one
+        ended: MuJoCo integrates the rate at every physics step (the servos'
+        activations), so a period is one ``mj_step`` call per slice and no
+        Python runs at the physics rate. With ``observe`` False nothing is
+        observed (None is returned; :meth:`ankle_wrenches` still reads the F/T).
+        """
+        targets = np.atleast_2d(np.asarray(joint_targets, dtype=float))
+        targets = self._check(targets, "joint targets", rows=True)
+        self._set_feedforward(feedforward)
+        for target, a, b in zip(targets, *self._slices(len(targets), duration), strict=True):
+            if b > a:
+                goal = np.clip(target, self._act_lo, self._act_hi)
+                self.data.ctrl[self._servo] = (goal - self.data.act[self._act]) / (
+                    (b - a) * self.dt)
+                self._advance(int(b - a))
+                if not self._diverged:  # exactly there (no round-off drift)
+                    self.data.act[self._act] = goal
+        self.data.ctrl[self._servo] = 0.0
+        return self.observation() if observe else None
+
+    def _slices(self, k: int, duration: float) -> tuple[np.ndarray, np.ndarray]:
+        n = max(int(round(duration / self.dt)), 1)
+        bounds = np.round(np.linspace(0, n, k + 1)).astype(int)
+        return bounds[:-1], bounds[1:]
 
     @property
     def diverged(self) -> bool:
@@ -280,7 +387,17 @@ class MujocoHumanoid:
             true_ft_rotations=d.site_xmat[self._fts].reshape(2, 3, 3).copy(),
             push_force=d.xfrc_applied[w, :3].copy(),
             true_leg_coms=d.subtree_com[self._legs].copy(),
+            true_sole_velocities=self._sole_velocities(),
         )
+
+    def _sole_velocities(self) -> np.ndarray:
+        out = np.zeros((2, 3))
+        v6 = np.zeros(6)
+        for i, site in enumerate(self._soles):
+            mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, site,
+                                     v6, 0)
+            out[i] = v6[3:]
+        return out
 
     def fallen(self) -> str | None:
         """Why the robot counts as fallen (see :func:`walking.sim.mujoco.falls.fallen`;

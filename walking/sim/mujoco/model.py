@@ -24,7 +24,7 @@ import mujoco
 import numpy as np
 
 from walking.exceptions import ModelDefinitionError
-from walking.robot.description import LegDescription, RobotDescription, load_description
+from walking.robot.description import Gains, LegDescription, RobotDescription, load_description
 from walking.robot.figures import JointRow
 from walking.robot.kinematics import kinematics, sole_box, standing_pose
 from walking.robot.rotations import matrix_to_quat
@@ -162,13 +162,63 @@ class _Builder:
                     pos=[shoulder[0], 0, shoulder[2] + HEAD_RADIUS * s])
 
 
-def build_spec(description: RobotDescription | None = None, floor: bool = True
-               ) -> mujoco.MjSpec:
+def servo_gains(description: RobotDescription) -> dict[str, Gains]:
+    """Each actuated joint's impedance: the description's leg or upper-body gains."""
+    d = description
+    return {name: d.leg_gains if name in d.leg_joints else d.upper_gains
+            for name in d.actuated}
+
+
+def add_joint_actuators(spec: mujoco.MjSpec, description: RobotDescription,
+                        gains: dict[str, Gains]) -> None:
+    """Two actuators per actuated joint, and the joint's torque limit.
+
+    - The **servo** (named as the joint): an impedance ``kp (a - q) - kv qdot``
+      about a target ``a`` that is the actuator's activation, an integrator of its
+      control (``a' = ctrl``, ``a`` clamped to the joint's range): a control period
+      sets the rate that ramps the target to the period's end value, and MuJoCo
+      ramps it at every physics step.
+    - The **feed-forward** motor (:func:`names.feedforward_actuator`): a torque
+      equal to its control, held over the period.
+
+    Their sum is clamped to the description's torque limit at the joint
+    (``actuatorfrcrange``), so the feed-forward counts against the limit. Actuator
+    order: the servos in the description's joint order, then the motors.
+    """
+    d = description
+    servos = []
+    for name in d.actuated:
+        row, g = d.joints[name], gains[name]
+        servo = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        servo.dyntype = mujoco.mjtDyn.mjDYN_INTEGRATOR
+        servo.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+        servo.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        servo.gainprm[0] = g.kp
+        servo.biasprm[:3] = [0.0, -g.kp, -g.kv]
+        servo.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        servo.actlimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        servo.actrange = [row.lower, row.upper]
+        servo.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        servos.append(servo)
+        joint = spec.joint(name)
+        joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        joint.actfrcrange = [-d.torque_limit, d.torque_limit]
+    for name in d.actuated:
+        motor = spec.add_actuator(name=N.feedforward_actuator(name), target=name,
+                                  trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        motor.gainprm[0] = 1.0
+        motor.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        motor.ctrlrange = [-d.torque_limit, d.torque_limit]
+
+
+def build_spec(description: RobotDescription | None = None, floor: bool = True,
+               gains: dict[str, Gains] | None = None) -> mujoco.MjSpec:
     """The robot's MuJoCo model as an editable spec (with a floor plane by default).
 
     Args:
         description: The robot (default: COMAN, ``load_description()``).
         floor: Add the ground plane.
+        gains: Each actuated joint's impedance (default: :func:`servo_gains`).
     """
     d = load_description() if description is None else description
     spec = mujoco.MjSpec()
@@ -212,15 +262,7 @@ def build_spec(description: RobotDescription | None = None, floor: bool = True
             raise ModelDefinitionError(
                 f"{d.folder}: the actuated joint {name!r} is not below the root "
                 f"{d.root!r} in the joints table")
-        row = d.joints[name]
-        act = spec.add_actuator(name=name, target=name,
-                                trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        gains = d.leg_gains if name in d.leg_joints else d.upper_gains
-        act.set_to_position(kp=gains.kp, kv=gains.kv)
-        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.ctrlrange = [row.lower, row.upper]
-        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.forcerange = [-d.torque_limit, d.torque_limit]
+    add_joint_actuators(spec, d, servo_gains(d) if gains is None else gains)
 
     S, O = mujoco.mjtSensor, mujoco.mjtObj
     for name in d.actuated:
@@ -260,7 +302,7 @@ def add_stand_keyframe(spec: mujoco.MjSpec, description: RobotDescription, name:
     height = description.stand_waist_height if waist_height is None else waist_height
     q = standing_pose(kinematics(description), height, foot_half_width)
     spec.add_key(name=name, qpos=[0.0, 0.0, height, 1.0, 0.0, 0.0, 0.0, *q],
-                 ctrl=list(q))
+                 act=list(q), ctrl=[0.0] * (2 * len(q)))
     return q
 
 

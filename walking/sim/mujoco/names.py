@@ -28,3 +28,9 @@ def joint_pos_sensor(joint: str) -> str:
 def joint_vel_sensor(joint: str) -> str:
     """The name of an actuated joint's velocity sensor."""
     return f"{joint}_vel"
+
+
+def feedforward_actuator(joint: str) -> str:
+    """The name of an actuated joint's feed-forward torque motor (its servo is
+    named as the joint)."""
+    return f"{joint}_ff"

@@ -1,69 +1,44 @@
-"""Static joint torques of a planned pose, and the target offsets that deliver them.
+"""Static figures of the standing robot that the stabilizers' gain rules need.
 
-The robot's joints are position servos of finite stiffness (the description's
-gains): under the weight they carry they sag (COMAN's stance hip roll by about 1.5
-degrees in single support), so the robot stands and sways where its targets are not. Adding
-``tau / kp`` to each target, with ``tau`` the torque the joint needs to hold the
-planned pose in static equilibrium, removes that sag; it leaves the kinematic
-targets, and so each model's plan, unchanged.
-
-For a joint whose child subtree ``S`` is in the air the torque balances the
-subtree's weight; for a leg joint it also balances the ground reaction the plan
-puts on that foot (a vertical force at a centre of pressure):
-
-    tau_j = -a_j . [ M_S (c_S - p_j) x g + (cop_i - p_j) x F_i ]
-
-with ``p_j``, ``a_j`` the joint's anchor and axis and ``c_S``, ``M_S`` the subtree's
-COM and mass, all from MuJoCo's kinematics of the planned pose.
+:func:`force_difference_stiffness`: how much the difference of the feet's normal
+forces changes when one foot's height target moves, in double support (the plant
+of the force difference control, ``walking.robot.force_difference``). It is
+measured, not modelled: the robot stands on the floor in its standing pose, its
+left ankle target is raised and lowered by a couple of millimetres through the
+leg IK (the servos, the contact and the body's sway all take part), and the
+settled force differences give the slope. One short simulation per robot
+description, cached.
 """
 
-import mujoco
+from functools import lru_cache
+
 import numpy as np
 
 from walking.robot.description import RobotDescription
+from walking.robot.kinematics import kinematics, leg_ik, standing_pose
+
+#: The height offsets of the measurement [m] and how long each is held [s].
+PROBE_M, SETTLE_S = 0.002, 0.6
 
 
-class StaticTorques:
-    """Static torques (and target offsets) of a robot's actuated joints in a planned pose.
+@lru_cache(maxsize=16)
+def force_difference_stiffness(description: RobotDescription) -> float:
+    """d(F_left - F_right) / d(z_left - z_right) of the standing robot, magnitude [N/m]."""
+    from walking.sim.mujoco.humanoid import MujocoHumanoid  # it imports this package
 
-    Args:
-        model: The compiled robot (its actuator gains give the offsets).
-        description: The robot (its joints, legs and root).
-    """
+    kin = kinematics(description)
+    stand = standing_pose(kin)
+    robot = MujocoHumanoid(description=description)
+    left = kin.legs[0]
 
-    def __init__(self, model: mujoco.MjModel, description: RobotDescription):
-        self.model = model
-        self.data = mujoco.MjData(model)
-        d = description
-        self._joints = np.array([model.joint(n).id for n in d.actuated])
-        self._bodies = model.jnt_bodyid[self._joints]
-        self._mass = model.body_subtreemass[self._bodies]
-        self._kp = np.array([model.actuator(n).gainprm[0] for n in d.actuated])
-        self._side = np.full(len(d.actuated), -1)
-        for i, leg in enumerate(d.legs):
-            self._side[[d.joint_index[j] for j in leg.joints]] = i
-        self.weight = float(model.body_subtreemass[model.body(d.root).id]
-                            * -model.opt.gravity[2])
-        self._gravity = np.array(model.opt.gravity)
+    def difference(dz: float) -> float:
+        q = stand.copy()
+        ankle = np.array([left.hip[0], left.hip[1],
+                          left.ankle_to_sole - description.stand_waist_height + dz])
+        q[left.indices] = leg_ik(left, ankle, warn=False)
+        robot.reset()
+        obs = robot.step(q, SETTLE_S)
+        normal = -obs.ankle_forces[:, 2]
+        return float(normal[0] - normal[1])
 
-    def torques(self, waist_position: np.ndarray, waist_quat: np.ndarray,
-                joint_positions: np.ndarray, foot_forces: np.ndarray,
-                cops: np.ndarray) -> np.ndarray:
-        """Joint torques (n_joints,) [N m] holding the pose against gravity and the feet's
-        vertical reactions ``foot_forces`` (2,) [N] at ``cops`` (2, 3) [m]."""
-        m, d = self.model, self.data
-        d.qpos[:3], d.qpos[3:7], d.qpos[7:] = waist_position, waist_quat, joint_positions
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        p = d.xanchor[self._joints]
-        moment = self._mass[:, None] * np.cross(d.subtree_com[self._bodies] - p, self._gravity)
-        legs = self._side >= 0
-        side = self._side[legs]
-        force = np.zeros((side.size, 3))
-        force[:, 2] = np.asarray(foot_forces, dtype=float)[side]
-        moment[legs] += np.cross(np.asarray(cops, dtype=float)[side] - p[legs], force)
-        return -np.sum(moment * d.xaxis[self._joints], axis=1)
-
-    def target_offsets(self, *args) -> np.ndarray:
-        """``torques(*args) / kp``: what to add to the targets (n_joints,) [rad]."""
-        return self.torques(*args) / self._kp
+    return abs(difference(PROBE_M) - difference(-PROBE_M)) / (2 * PROBE_M)

@@ -68,7 +68,7 @@ def robot_summary(model: mujoco.MjModel, description: RobotDescription,
     sole = m.geom(r.legs[0].sole_geom).size
     return {
         "total_mass": total,
-        "n_actuated": int(m.nu),
+        "n_actuated": len(r.actuated),
         "standing_height": top - sole_z,
         "waist_height": float(waist[2] - sole_z),
         "foot_length": float(2 * sole[0]),

@@ -75,7 +75,8 @@ def _contact_zmp(m, d) -> np.ndarray:
 
 
 def test_sizes_and_mass(model):
-    assert model.nu == 23
+    assert model.nu == 2 * 23  # a servo and a feed-forward motor per joint
+    assert model.na == 23  # the servos' targets
     assert model.nq == 30
     assert model.nv == 29
     total = model.body_subtreemass[model.body(ROOT_BODY).id]
@@ -83,7 +84,9 @@ def test_sizes_and_mass(model):
     assert model.opt.timestep == 0.001
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
-    assert [model.actuator(i).name for i in range(model.nu)] == list(COMAN.actuated)
+    assert [model.actuator(i).name for i in range(23)] == list(COMAN.actuated)
+    assert [model.actuator(23 + i).name for i in range(23)] == [
+        f"{name}_ff" for name in COMAN.actuated]
     # qpos follows actuator order after the free joint.
     for i, name in enumerate(COMAN.actuated):
         assert model.jnt_qposadr[model.joint(name).id] == 7 + i
@@ -102,10 +105,15 @@ def test_joints_limits_and_actuators(model):
         leg = name in LEG_JOINTS["left"] + LEG_JOINTS["right"]
         kp, kv = (1000.0, 20.0) if leg else (500.0, 10.0)
         assert model.actuator_trnid[i, 0] == j.id
+        assert model.actuator_trnid[23 + i, 0] == j.id
+        assert model.actuator_dyntype[i] == mujoco.mjtDyn.mjDYN_INTEGRATOR
         assert model.actuator_gainprm[i, 0] == kp
         np.testing.assert_allclose(model.actuator_biasprm[i, :3], [0, -kp, -kv])
-        assert model.actuator_forcelimited[i]
-        np.testing.assert_allclose(model.actuator_forcerange[i], [-50.0, 50.0])
+        np.testing.assert_allclose(model.actuator_actrange[i], j.range)
+        assert model.actuator_gainprm[23 + i, 0] == 1.0  # the motor's torque is its control
+        # servo and motor together are clamped to the torque limit at the joint
+        assert model.jnt_actfrclimited[j.id]
+        np.testing.assert_allclose(model.jnt_actfrcrange[j.id], [-50.0, 50.0])
 
 
 def test_only_soles_and_floor_collide(model):
@@ -139,7 +147,8 @@ def test_stand_keyframe_has_feet_flat_on_the_floor(model):
     mujoco.mj_resetDataKeyframe(model, d, model.key(STAND_KEYFRAME).id)
     mujoco.mj_forward(model, d)
     q = d.qpos[7:]
-    np.testing.assert_array_equal(d.ctrl, q)
+    np.testing.assert_array_equal(d.act, q)  # the servos' targets
+    np.testing.assert_array_equal(d.ctrl, 0.0)
     assert q[JOINT_INDEX["LKneeSag"]] == pytest.approx(0.838, abs=1e-3)
     assert q[JOINT_INDEX["LShLat"]] == pytest.approx(0.15)
     assert q[JOINT_INDEX["RShLat"]] == pytest.approx(-0.15)
@@ -185,7 +194,7 @@ def test_stands_ten_seconds(robot):
         assert robot.fallen() is None
         heights.append(obs.true_waist_position[2])
         tilts.append(tilt_of(quat_to_matrix(obs.true_waist_quat)))
-        peak_torque = max(peak_torque, np.abs(robot.data.actuator_force).max())
+        peak_torque = max(peak_torque, np.abs(robot.joint_torques).max())
     assert obs.time == pytest.approx(10.0)
     assert np.abs(np.array(heights) - STAND_WAIST_HEIGHT).max() < 0.02
     assert max(tilts) < math.radians(1.0)

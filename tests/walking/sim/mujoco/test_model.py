@@ -47,7 +47,7 @@ def _names(model, kind: str, n: int) -> list[str]:
 def test_comans_model_is_the_one_built_before_it_became_data(model):
     m = model
     assert (m.nbody, m.njnt, m.ngeom, m.nsite, m.nsensor, m.nu, m.nkey) == (
-        36, 24, 31, 23, 53, 23, 1)
+        36, 24, 31, 23, 53, 46, 1)
     assert _names(m, "body", m.nbody) == BODIES
     assert _names(m, "site", m.nsite) == SITES
     sensors = _names(m, "sensor", m.nsensor)
@@ -60,8 +60,9 @@ def test_comans_model_is_the_one_built_before_it_became_data(model):
     assert m.body_pos.sum() == pytest.approx(-0.9553940440000002, rel=1e-12)
     assert np.abs(m.body_ipos).sum() == pytest.approx(1.3953659114432, rel=1e-12)
     assert m.jnt_range.sum() == pytest.approx(-6.457800000000001, rel=1e-12)
-    assert m.actuator_gainprm[:, 0].sum() == 17500.0
-    assert m.actuator_biasprm[:, 2].sum() == -350.0
+    assert m.actuator_gainprm[:23, 0].sum() == 17500.0  # the servos
+    assert m.actuator_biasprm[:23, 2].sum() == pytest.approx(-350.0, rel=1e-12)
+    assert m.actuator_gainprm[23:, 0].sum() == 23.0  # the feed-forward motors
     np.testing.assert_allclose(m.key_qpos[0], STAND_QPOS, atol=1e-15)
     assert build_spec().modelname == "coman"
 
@@ -75,7 +76,9 @@ def test_scale_moves_mass_as_the_cube_and_inertia_as_the_fifth_power(model):
     np.testing.assert_allclose(big.body_inertia, model.body_inertia * s**5, rtol=1e-9)
     np.testing.assert_allclose(big.body_pos, model.body_pos * s, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(big.jnt_range, model.jnt_range)
-    np.testing.assert_allclose(big.actuator_gainprm[:, 0], model.actuator_gainprm[:, 0] * s**4)
+    np.testing.assert_allclose(big.actuator_gainprm[:23, 0],
+                               model.actuator_gainprm[:23, 0] * s**4)
+    np.testing.assert_allclose(big.jnt_actfrcrange, model.jnt_actfrcrange * s**4)
     np.testing.assert_allclose(big.geom_size[big.geom("l_sole_box").id],
                                model.geom_size[model.geom("l_sole_box").id] * s)
     np.testing.assert_allclose(big.key_qpos[0, 7:], model.key_qpos[0, 7:], atol=1e-12)

@@ -1,5 +1,5 @@
 """The MuJoCo backend's additions for walking: target sequences, a chosen standing
-pose, leg COMs in the observation, and the static-torque feedforward (on COMAN)."""
+pose, leg COMs in the observation (on COMAN)."""
 
 import mujoco
 import numpy as np
@@ -7,10 +7,8 @@ import pytest
 
 from walking.robot.description import load_description
 from walking.robot.kinematics import kinematics, standing_pose
-from walking.robot.sensors import foot_cop
 from walking.sim.mujoco.humanoid import MujocoHumanoid
 from walking.sim.mujoco.model import add_stand_keyframe, build_spec, compile_model
-from walking.sim.mujoco.statics import StaticTorques
 
 COMAN = load_description()
 KIN = kinematics(COMAN)
@@ -42,7 +40,7 @@ def test_targets_are_held_for_equal_slices(model):
     targets = np.tile(q, (4, 1))
     targets[-1, COMAN.joint_index["LElbj"]] -= 0.2
     robot.step_targets(targets, 0.02)
-    np.testing.assert_array_equal(robot.data.ctrl, targets[-1])
+    np.testing.assert_array_equal(robot.targets, targets[-1])
     with pytest.raises(Exception, match="joint targets"):
         robot.step_targets(q, 0.02)
 
@@ -62,30 +60,8 @@ def test_stand_keyframe_with_wider_feet_puts_the_soles_on_the_floor():
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("wide").id)
     mujoco.mj_forward(m, d)
-    np.testing.assert_array_equal(d.ctrl, q)
+    np.testing.assert_array_equal(d.act, q)
     for leg, sign in zip(COMAN.legs, (1, -1), strict=True):
         np.testing.assert_allclose(d.site(leg.sole_frame).xpos, [0.0, sign * 0.09, 0.0],
                                    atol=1e-12)
     assert d.body(COMAN.root).xpos[2] == pytest.approx(0.46)
-
-
-def test_static_torques_are_what_the_actuators_hold_at_rest(model):
-    """The torques of vertical foot reactions at the measured centres of pressure
-    (horizontal reactions, absent here, are not modelled)."""
-    robot = MujocoHumanoid(model)
-    robot.reset()
-    q = stand_joint_angles()  # symmetric: the feet push on the floor, not on each other
-    for _ in range(300):
-        obs = robot.step(q, 0.01)
-    statics = StaticTorques(model, COMAN)
-    loads = -obs.ankle_forces[:, 2]
-    cops = np.array([obs.true_ft_positions[i] + obs.true_ft_rotations[i]
-                     @ foot_cop(obs.ankle_forces[i], obs.ankle_torques[i], KIN.ft_height)
-                     for i in range(2)])
-    tau = statics.torques(obs.true_waist_position, obs.true_waist_quat, obs.joint_positions,
-                          loads, cops)
-    np.testing.assert_allclose(tau, robot.data.actuator_force, atol=0.05)
-    assert statics.weight == pytest.approx(loads.sum(), rel=1e-3)
-    offsets = statics.target_offsets(obs.true_waist_position, obs.true_waist_quat,
-                                     obs.joint_positions, loads, cops)
-    np.testing.assert_allclose(offsets * model.actuator_gainprm[:, 0], tau)

@@ -1,0 +1,95 @@
+"""The planned motion of the whole robot, differentiated at the control rate.
+
+The feed-forward torques (``walking.sim.mujoco.feedforward``) need the planned
+configuration's velocity and acceleration: the waist's pose and the joint targets
+the IK gives once per control period, at the period's end. The servos ramp their
+targets linearly across the period, so over period ``k`` (from ``t_k`` to
+``t_k + T``) the planned motion is at the middle of the ramp, with the ramp's
+slope as velocity and the change of slope from the previous period as
+acceleration:
+
+    q_mid = (q_k + q_{k+1}) / 2,   qd = (q_{k+1} - q_k) / T,   qdd = (qd - qd_prev) / T
+
+(the acceleration is centred half a period earlier than the rest; it is small
+beside gravity and the feet's loads). The waist's angular velocity is that of the
+rotation between the two attitudes, in the waist's frame (MuJoCo's free joint
+convention); its linear velocity is in the world (plan) frame. The first period
+has no previous one: its velocities and accelerations are zero. Numpy only.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from walking.robot.rotations import matrix_to_quat
+
+
+def rotation_vector(R: np.ndarray) -> np.ndarray:
+    """The axis times angle (3,) [rad] of a rotation matrix (3, 3)."""
+    R = np.asarray(R, dtype=float)
+    cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
+    angle = float(np.arccos(cos))
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-9:
+        return 0.5 * w
+    return angle / (2.0 * np.sin(angle)) * w
+
+
+@dataclass(frozen=True)
+class MotionSample:
+    """The planned motion over one control period (see the module docstring).
+
+    Attributes:
+        waist: Waist position (3,) [m] at the period's middle.
+        waist_quat: Waist attitude (w, x, y, z) at the period's end.
+        q: Joint positions (n,) [rad] at the period's middle.
+        base_velocity: Free-joint velocity (6,): linear (world), angular (waist frame).
+        qd: Joint velocities (n,) [rad/s].
+        base_acceleration: Free-joint acceleration (6,).
+        qdd: Joint accelerations (n,) [rad/s^2].
+    """
+
+    waist: np.ndarray
+    waist_quat: np.ndarray
+    q: np.ndarray
+    base_velocity: np.ndarray
+    qd: np.ndarray
+    base_acceleration: np.ndarray
+    qdd: np.ndarray
+
+
+class PlannedMotion:
+    """Velocities and accelerations of the planned configuration, one period at a time.
+
+    Args:
+        dt: The control period [s].
+    """
+
+    def __init__(self, dt: float):
+        self.dt = float(dt)
+        self._last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._velocity: np.ndarray | None = None  # (6 + n,) of the previous period
+
+    def update(self, waist: np.ndarray, waist_rotation: np.ndarray,
+               q: np.ndarray) -> MotionSample:
+        """The motion over the period that ends at this configuration.
+
+        Args:
+            waist: Planned waist position at the period's end (3,) [m].
+            waist_rotation: Planned waist attitude there (3, 3).
+            q: Joint targets there (n,) [rad].
+        """
+        waist = np.asarray(waist, dtype=float)
+        R = np.asarray(waist_rotation, dtype=float)
+        q = np.asarray(q, dtype=float)
+        if self._last is None:
+            self._last = (waist, R, q)
+        w0, R0, q0 = self._last
+        velocity = np.concatenate([(waist - w0) / self.dt,
+                                   rotation_vector(R0.T @ R) / self.dt, (q - q0) / self.dt])
+        previous = velocity if self._velocity is None else self._velocity
+        acceleration = (velocity - previous) / self.dt
+        self._last, self._velocity = (waist, R, q), velocity
+        return MotionSample(waist=(waist + w0) / 2, waist_quat=matrix_to_quat(R),
+                            q=(q + q0) / 2, base_velocity=velocity[:6], qd=velocity[6:],
+                            base_acceleration=acceleration[:6], qdd=acceleration[6:])
