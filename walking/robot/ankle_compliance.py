@@ -47,7 +47,7 @@ class ComplianceGains:
     """
 
     damping_nms: float = 120.0
-    leak_s: float = 0.5
+    leak_s: float = 5.0
     air_leak_s: float = 0.05
     contact_n: float = 30.0
     max_rad: float = 0.1

@@ -56,8 +56,14 @@ class PoseTargets:
     single_support: np.ndarray
     stance: np.ndarray
 
-    def support_loads(self, j: int) -> tuple[np.ndarray, np.ndarray]:
+    def support_loads(self, j: int, zmp: np.ndarray | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
         """How the plan shares the weight between the feet at instant ``j``.
+
+        Args:
+            j: The instant.
+            zmp: The ZMP to share it by (2,) [m] (default: the plan's reference at
+                ``j``; e.g. the MPC's, which carries its feedback).
 
         Returns:
             Each foot's share of the weight (2,) and its centre of pressure (2, 3)
@@ -68,12 +74,13 @@ class PoseTargets:
         soles = self.soles[j].copy()
         soles[:, 2] = 0.0
         share = np.zeros(2)
+        zmp = self.zmp[j] if zmp is None else np.asarray(zmp, dtype=float)
         if self.single_support[j]:
             share[self.stance[j]] = 1.0
-            soles[self.stance[j], :2] = self.zmp[j]
+            soles[self.stance[j], :2] = zmp
             return share, soles
         d = soles[1, :2] - soles[0, :2]
-        lam = float(np.clip((self.zmp[j] - soles[0, :2]) @ d / max(d @ d, 1e-12), 0.0, 1.0))
+        lam = float(np.clip((zmp - soles[0, :2]) @ d / max(d @ d, 1e-12), 0.0, 1.0))
         share[:] = 1.0 - lam, lam
         return share, soles
 

@@ -170,6 +170,18 @@ class TerrainAdaptation:
         self._last_time = last
         return replace(targets, ankles=ankles, waist=waist)
 
+    def settle(self, i: int, time: float, ankle_heights: np.ndarray) -> None:
+        """Foot ``i`` has settled on the ground: its ground is where the encoders
+        put it now (relative to the support foot at ``time``, as in :meth:`adapt`),
+        and its target goes there (e.g. after a compliant landing,
+        ``walking.robot.landing_compliance``)."""
+        z = np.asarray(ankle_heights, dtype=float)
+        support = side_index(self.plan.phase_at(time - 1e-6).stance.side)
+        if i == support:
+            return
+        self._touch(i, float(self.heights[support] + z[i] - z[support]))
+        self.soles[i] = self.heights[i]
+
     def _touch(self, i: int, measured: float) -> None:
         """Contact sensed: the foot's ground is where the encoders put it."""
         self._touched[i] = True

@@ -1,0 +1,46 @@
+"""The fall diagnosis (walking.robot.failure)."""
+
+import numpy as np
+
+from walking.robot.failure import FailureMonitor
+
+DT, W = 0.02, 300.0
+LOWER, UPPER = np.array([-0.07, -0.05]), np.array([0.13, 0.05])
+
+
+def monitor():
+    return FailureMonitor(LOWER, UPPER, W, 50.0, DT)
+
+
+def test_a_fall_on_an_edge_under_the_left_foot():
+    m = monitor()
+    for k in range(100):
+        t = k * DT
+        tilt = 0.0 if t < 1.5 else 0.3 * (t - 1.5)
+        on_edge = t > 1.2
+        cop = np.array([[0.125 if on_edge else 0.03, 0.0], [np.nan, np.nan]])
+        m.add(t, tilt, [W, 0.0], cop, [0.0, 0.0], np.zeros(23))
+    d = m.diagnose(99 * DT)
+    assert d["foot"] == "left"
+    assert d["edge_contact"] and not d["slip"] and not d["torque_saturation"]
+    assert 1.5 < d["onset_s"] < 2.1
+
+
+def test_slip_and_saturation_and_both_feet():
+    m = monitor()
+    for k in range(50):
+        torques = np.zeros(23)
+        torques[3] = 49.5 if k == 40 else 10.0
+        m.add(k * DT, 0.0, [W / 2, W / 2], np.zeros((2, 2)), [0.0, 0.1 if k == 45 else 0.0],
+              torques)
+    d = m.diagnose(49 * DT)
+    assert d["foot"] == "both" and d["slip"] and d["torque_saturation"]
+    assert not d["edge_contact"]
+
+
+def test_a_single_period_on_the_border_is_no_edge():
+    m = monitor()
+    for k in range(20):
+        cop = np.array([[0.125 if k == 10 else 0.0, 0.0], [0.0, 0.0]])
+        m.add(k * DT, 0.0, [W, 0.0], cop, [0.0, 0.0], np.zeros(23))
+    assert not m.diagnose(19 * DT)["edge_contact"]
