@@ -162,10 +162,40 @@ class AnkleComplianceConfig(Strict):
     """Gains of the ankle foot-damping control (``walking.robot.ankle_compliance``)."""
 
     damping_nms: PositiveFloat = 120.0  # D: offset rate = torque error / D [N m s/rad]
-    leak_s: PositiveFloat = 0.5  # the offsets' return to zero in contact [s]
+    # the offsets' return to zero in contact [s]: over ten stances, so that a slope
+    # under the foot is held through its stance (0.5 s left 8 cm of CoP error on a
+    # 3 degree slope); a foot in the air returns to flat in air_leak_s
+    leak_s: PositiveFloat = 5.0
     air_leak_s: PositiveFloat = 0.05  # ... and for a foot in the air [s]
     contact_n: NonNegativeFloat = 30.0  # normal force above which a foot is loaded [N]
     max_rad: PositiveFloat = 0.1  # clip of each ankle offset [rad]
+
+
+class LandingComplianceConfig(Strict):
+    """Settings of the landing compliance (``walking.robot.landing_compliance``)."""
+
+    soft_scale: Annotated[float, Field(gt=0, le=1)] = 0.05  # soft ankle kp / nominal kp
+    soften_at: Annotated[float, Field(ge=0, le=1)] = 0.6  # swing fraction where it softens
+    hold_s: NonNegativeFloat = 0.08  # soft this long after touchdown [s]
+    stiffen_s: NonNegativeFloat = 0.06  # then back to nominal over this [s]
+    release_s: PositiveFloat = 0.04  # the held offset's return to zero in the air [s]
+    contact_n: NonNegativeFloat = 30.0  # normal force of a touchdown [N]
+    leg: StrictBool = False  # the whole leg goes soft at touchdown (else the ankle alone)
+    # ... and stays soft past hold_s while its CoP is on its sole's border (on an edge),
+    # up to this long after touchdown [s]; default: the gait's double support (the
+    # other foot still carries the robot)
+    max_hold_s: NonNegativeFloat | None = None
+
+
+class ForceDifferenceConfig(Strict):
+    """Settings of the foot force difference control (``walking.robot.force_difference``)."""
+
+    # K [m/(N s)]; default: its rule, half the loop gain on the standing robot's
+    # measured force-difference stiffness (walking.sim.mujoco.statics)
+    gain_mpns: PositiveFloat | None = None
+    leak_s: PositiveFloat = 1.0  # the height difference's return to zero [s]
+    max_m: PositiveFloat = 0.03  # clip of the height difference [m]
+    contact_n: NonNegativeFloat = 30.0  # both feet above this: double support [N]
 
 
 class HumanoidConfig(Strict):
@@ -185,11 +215,22 @@ class HumanoidConfig(Strict):
     physics_dt_s: PositiveFloat = 0.001
     # default: the robot's standing pose (COMAN: 0.48 m, times robot.scale)
     waist_height_m: PositiveFloat | None = None
-    ik_substeps: Annotated[Int, Field(ge=1, le=100)] = 5  # joint targets per control period
+    # Joint targets per control period: the IK's rate; MuJoCo ramps the servos'
+    # targets linearly between them (walking.sim.mujoco.humanoid.step_ramp).
+    ik_substeps: Annotated[Int, Field(ge=1, le=100)] = 1
     # Waist roll/pitch reference = -tilt_gain * the IMU's (the legs turn the trunk upright).
     tilt_gain: NonNegativeFloat = 1.0
-    # Add static torque / kp to each joint target (holds the pose under the planned loads).
-    gravity_compensation: StrictBool = True
+    # Feed-forward torque of every joint, on top of its impedance, counted against
+    # the torque limit (walking.sim.mujoco.feedforward): "dynamics", the inverse
+    # dynamics of the planned motion (gravity, the planned joint and waist
+    # accelerations) under the planned foot loads; "static", gravity and the loads
+    # alone; "none", the impedance alone.
+    feedforward: Literal["dynamics", "static", "none"] = "dynamics"
+    # The ZMP by which the planned loads are shared between the feet and placed on
+    # them (the feed-forward's loads, the foot stabilizers' wanted CoPs and shares):
+    # "mpc", the ZMP the MPC plans for the period's end (its feedback included);
+    # "reference", the plan's ZMP reference.
+    feedforward_zmp: Literal["mpc", "reference"] = "mpc"
     # Measure the masses and ZMP from true poses in the world frame instead of the
     # sensors in the plan frame (a diagnostic; the log records it).
     ground_truth_state: StrictBool = False
@@ -199,10 +240,19 @@ class HumanoidConfig(Strict):
     terrain_adaptation: StrictBool = True
     # Foot damping control (Kajita et al. 2010): the ankle roll and pitch targets yield
     # to the torque error the ankle F/T sensors measure about the plan's centre of
-    # pressure, so a sole landing on part of its area does not turn the body. Off: on
-    # the terrain sweep it went further on average but made no trial succeed.
-    ankle_compliance: StrictBool = False
+    # pressure (walking.robot.ankle_compliance).
+    ankle_compliance: StrictBool = True
     ankle_compliance_gains: AnkleComplianceConfig = AnkleComplianceConfig()
+    # Landing compliance: the landing ankle's impedance drops late in the swing so the
+    # sole settles on the ground it meets, then holds the slope it settled on
+    # (walking.robot.landing_compliance).
+    landing_compliance: StrictBool = True
+    landing_compliance_settings: LandingComplianceConfig = LandingComplianceConfig()
+    # Foot force difference control in double support (Kajita et al. 2010): the feet's
+    # height difference follows the error of their normal forces' difference
+    # (walking.robot.force_difference).
+    force_difference: StrictBool = True
+    force_difference_settings: ForceDifferenceConfig = ForceDifferenceConfig()
 
 
 #: The gait keys that default to the robot's own on the humanoid.

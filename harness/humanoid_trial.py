@@ -81,19 +81,24 @@ from walking.planning.circuit import Circuit, PlanToWorld
 from walking.planning.footsteps import Footstep, start_point
 from walking.planning.gait import FootGeometry, GaitPlan, side_index
 from walking.planning.support import distance_outside
-from walking.robot.ankle_compliance import AnkleCompliance, ComplianceGains, planned_points
+from walking.robot.ankle_compliance import ComplianceGains
 from walking.robot.command import WaistFeetCommand
 from walking.robot.description import RobotDescription
+from walking.robot.failure import FailureMonitor
+from walking.robot.foot_stabilizers import FootStabilizers, FootStabilizerSettings
+from walking.robot.force_difference import ForceDifferenceSettings, gain_for
 from walking.robot.frames import Measurement, PlanFrame, measure, yaw_of
 from walking.robot.ik import joint_targets, roll_pitch
 from walking.robot.kinematics import RobotKinematics, kinematics
+from walking.robot.landing_compliance import LandingSettings
 from walking.robot.mass_map import BodyGeometry, MassMap
-from walking.robot.rotations import matrix_to_quat, quat_to_matrix, rot_x, rot_y, rot_z
-from walking.robot.sensors import base_orientation_from_imu, measured_zmp, tilt_of
+from walking.robot.rotations import quat_to_matrix
+from walking.robot.sensors import base_orientation_from_imu, foot_cop, measured_zmp, tilt_of
 from walking.robot.touchdown import TerrainAdaptation
+from walking.sim.mujoco.feedforward import PlannedFeedforward
 from walking.sim.mujoco.humanoid import HumanoidObservation, MujocoHumanoid
 from walking.sim.mujoco.model import add_stand_keyframe, build_spec, check_joint_order
-from walking.sim.mujoco.statics import StaticTorques
+from walking.sim.mujoco.statics import force_difference_stiffness
 from walking.sim.mujoco.summary import robot_summary, three_mass_model
 from walking.sim.mujoco.tiles import (
     MIN_TILE_THICKNESS_M,
@@ -222,6 +227,52 @@ def build_setup(exp: Experiment) -> HumanoidSetup:
         com_height=g.com_height_m or summary["com_height"], t_start=g.start_s)
     return HumanoidSetup(description, kin, spec, model, summary, geometry, controller,
                          decide_landing, mass_map, three_mass, plan, stand, terrain)
+
+
+def foot_stabilizer_settings(exp: Experiment, setup: HumanoidSetup, dt: float
+                             ) -> FootStabilizerSettings:
+    """The foot stabilizers the plant config switches on, with their settings; the
+    force difference control's default gain by its rule (half the loop gain on the
+    standing robot's measured force-difference stiffness)."""
+    p = exp.plant
+    landing = None
+    if p.landing_compliance:
+        ls = p.landing_compliance_settings.model_dump()
+        if ls["max_hold_s"] is None:
+            ls["max_hold_s"] = exp.gait.double_support_s
+        landing = LandingSettings(**ls)
+    force = None
+    if p.force_difference:
+        fd = p.force_difference_settings.model_dump()
+        if fd["gain_mpns"] is None:
+            fd["gain_mpns"] = gain_for(force_difference_stiffness(setup.description), dt)
+        force = ForceDifferenceSettings(**fd)
+    ankle = (ComplianceGains(**p.ankle_compliance_gains.model_dump())
+             if p.ankle_compliance else None)
+    return FootStabilizerSettings(landing=landing, force_difference=force, ankle=ankle)
+
+
+#: A joint counts as saturated at this fraction of its torque limit.
+SATURATION = 0.98
+
+
+def sole_cops(obs: HumanoidObservation, kin: RobotKinematics) -> np.ndarray:
+    """Each loaded foot's centre of pressure (2, 2) [m] in its F/T site frame (NaN
+    for a foot in the air)."""
+    out = np.full((2, 2), np.nan)
+    for i in range(2):
+        if -obs.ankle_forces[i, 2] > kin.contact_threshold:
+            out[i] = foot_cop(obs.ankle_forces[i], obs.ankle_torques[i], kin.ft_height)[:2]
+    return out
+
+
+def failure_monitor(setup: HumanoidSetup, dt: float) -> FailureMonitor:
+    """The fall diagnosis of the trial's robot (its sole box in the F/T frames)."""
+    leg = setup.kinematics.legs[0]
+    weight = float(setup.summary["total_mass"]) * GRAVITY
+    return FailureMonitor(leg.sole_centre[:2] - leg.sole_half[:2],
+                          leg.sole_centre[:2] + leg.sole_half[:2], weight,
+                          setup.description.torque_limit, dt)
 
 
 class Sensing:
@@ -602,13 +653,14 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     framework = WalkingFramework(setup.controller, plan, framework_settings(exp),
                                  command=command, decide_landing=setup.decide_landing,
                                  initial_measurement=sensing.measure(obs).measured)
-    statics = (StaticTorques(setup.model, setup.description) if exp.plant.gravity_compensation
-               else None)
+    feedforward = (PlannedFeedforward(setup.model, setup.description, setup.kinematics,
+                                      setup.stand, dt, exp.plant.feedforward == "dynamics")
+                   if exp.plant.feedforward != "none" else None)
     adaptation = TerrainAdaptation(plan) if exp.plant.terrain_adaptation else None
-    compliance = (AnkleCompliance(ComplianceGains(**exp.plant.ankle_compliance_gains.model_dump()),
-                                  setup.kinematics.ft_height)
-                  if exp.plant.ankle_compliance else None)
-    ankle_joints, ankle_signs = setup.kinematics.ankle_joints()  # (left, right) x (roll, pitch)
+    feet = FootStabilizers(setup.kinematics, plan, setup.geometry.sole_offsets,
+                           foot_stabilizer_settings(exp, setup, dt), adaptation)
+    failures = failure_monitor(setup, dt)
+    mpc_zmp = exp.plant.feedforward_zmp == "mpc"
     comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
     zmp_row = setup.controller.output_names.index("zmp")
     steering = (DiskSteering(exp, plan, framework)
@@ -623,6 +675,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     world_soles = [sole_corners(obs)]
     start_yaw = yaw_of(quat_to_matrix(obs.true_waist_quat))
     yaw, last_yaw, ik_clipped, peak_torque = 0.0, start_yaw, 0, 0.0
+    saturated_cycles = 0
     predicted = None
     wall = time.perf_counter()
     with HumanoidLog(exp, directory / "log.mcap") as log:
@@ -639,21 +692,22 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                     break
                 if adaptation is not None:  # the feet's ground, from the ankle F/T
                     targets = adaptation.adapt(targets, -obs.ankle_forces[:, 2], m.ankles[:, 2])
+                j = len(targets.times) // 2  # the period's middle substep
+                # the feet's shares of the load and their centres of pressure, by the ZMP
+                # the MPC plans (its feedback included) or the plan's reference
+                share, cops = targets.support_loads(
+                    j, tel.predicted_outputs[:, 0, zmp_row] if mpc_zmp else None)
+                targets = feet.adjust_targets(targets, share, -obs.ankle_forces[:, 2], dt)
                 roll, pitch = roll_pitch(m.waist_rotation)
                 gain = exp.plant.tilt_gain
                 tilt = (-gain * roll, -gain * pitch)
                 q, exact = joint_targets(setup.kinematics, targets, setup.stand, tilt)
-                j = len(q) // 2  # the period's middle substep
-                share, cops = targets.support_loads(j)
-                if statics is not None:  # hold the planned pose under the planned loads
-                    R = rot_z(targets.waist_yaw[j]) @ rot_y(tilt[1]) @ rot_x(tilt[0])
-                    q += statics.target_offsets(targets.waist[j], matrix_to_quat(R), q[j],
-                                                share * statics.weight, cops)
-                if compliance is not None:  # foot damping: the ankles yield to the F/T
-                    points = planned_points(cops, targets.soles[j], targets.foot_yaws[j],
-                                            setup.geometry.sole_offsets)
-                    q[:, ankle_joints] += ankle_signs * compliance.update(
-                        obs.ankle_forces, obs.ankle_torques, points, dt).ravel()
+                q, stiffness = feet.adjust_joints(
+                    t, dt, q, targets, cops, obs.joint_positions, m.waist_rotation,
+                    obs.ankle_forces, obs.ankle_torques, m.ankles[:, 2])
+                robot.set_stiffness(stiffness)
+                torques = (feedforward.torques(targets, q[-1], tilt, share, cops, robot.damping)
+                           if feedforward is not None else None)
                 if not exact:
                     if not ik_clipped:
                         log.event(t, "IK clipped a joint or a target was out of reach",
@@ -685,7 +739,15 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                 wyaw = yaw_of(waist_R)
                 yaw += math.remainder(wyaw - last_yaw, 2 * math.pi)
                 last_yaw = wyaw
-                torque = float(np.abs(robot.data.actuator_force).max())
+                joint_torques = robot.joint_torques
+                torque = float(np.abs(joint_torques).max())
+                saturated = int(np.sum(np.abs(joint_torques)
+                                       >= SATURATION * setup.description.torque_limit))
+                saturated_cycles += saturated > 0
+                failures.add(t, tilt_of(quat_to_matrix(obs.true_waist_quat)),
+                             -obs.ankle_forces[:, 2], sole_cops(obs, setup.kinematics),
+                             np.linalg.norm(obs.true_sole_velocities[:, :2], axis=1),
+                             joint_torques)
                 log.cycle(tel, {
                     "true_com": obs.true_com, "true_com_velocity": obs.true_com_velocity,
                     "waist_position": obs.true_waist_position,
@@ -703,6 +765,10 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                     "plan_frame_yaw_rad": frame.yaw,
                     "support_slip": frame.target - frame.anchor,
                     "peak_torque_nm": torque,
+                    "joint_torques": joint_torques, "saturated_joints": saturated,
+                    "feedforward_torques": (torques if torques is not None
+                                            else np.zeros(len(joint_torques))),
+                    "stiffness_scale": stiffness, **feet.telemetry,
                 }, models)
                 log.visuals(t, robot.data, support, world_zmp, obs.push_force)
                 peak_torque = max(peak_torque, torque)
@@ -720,7 +786,7 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                 trace.capture_outside.append(distance_outside(capture, reach))
                 predicted = tel.predicted_outputs[:, 0, zmp_row].copy()
 
-                obs = robot.step_targets(q, dt)
+                obs = robot.step_ramp(q, dt, torques)
                 world_com.append(obs.true_com[:2].copy())
                 world_soles.append(sole_corners(obs))
                 for time_s, text in push_events.due(obs.time):
@@ -742,6 +808,9 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
     metrics = trial_metrics(trace, fell=reason is not None, fall_reason=reason)
     metrics.update(_humanoid_metrics(exp, obs, np.asarray(world_com), yaw, wall, extra,
                                      ik_clipped, peak_torque))
+    metrics["saturated_cycles"] = int(saturated_cycles)
+    if fell_at is not None:  # how the fall began (walking.robot.failure)
+        metrics.update({f"fall_{k}": v for k, v in failures.diagnose(fell_at).items()})
     metrics.update(scenario_metrics(exp, plan.footsteps, np.asarray(world_com),
                                     reason is not None, np.asarray(world_soles)))
     metrics.update(ramp_metrics(exp, trial_pushes, obs.time, fell_at,

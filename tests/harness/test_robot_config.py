@@ -78,7 +78,7 @@ def test_the_trial_key_follows_the_description_files(tmp_path):
     exp, _ = load_experiment(WALK, [f"robot.description=\"{folder}\""])
     before = trial_key(exp)
     toml = folder / "robot.toml"
-    toml.write_text(toml.read_text().replace("kp = 1000.0", "kp = 1100.0"))
+    toml.write_text(toml.read_text().replace("leg = 0.05", "leg = 0.045"))
     assert trial_key(exp) != before
 
 
