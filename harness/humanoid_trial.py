@@ -266,6 +266,21 @@ def sole_cops(obs: HumanoidObservation, kin: RobotKinematics) -> np.ndarray:
     return out
 
 
+def sliding_speeds(obs: HumanoidObservation, cops: np.ndarray, height: float) -> np.ndarray:
+    """Each foot's true horizontal speed (2,) [m/s] at its centre of pressure (``cops``
+    in the F/T site frames, ``height`` above the sole; at the sole frame for a foot
+    in the air)."""
+    out = np.zeros(2)
+    for i in range(2):
+        R = obs.true_ft_rotations[i]
+        site = obs.true_ft_positions[i]
+        point = site + R @ np.array([*np.nan_to_num(cops[i]), -height])
+        v = obs.true_sole_velocities[i] + np.cross(obs.true_sole_angular_velocities[i],
+                                                   point - obs.true_sole_positions[i])
+        out[i] = float(np.linalg.norm(v[:2]))
+    return out
+
+
 def failure_monitor(setup: HumanoidSetup, dt: float) -> FailureMonitor:
     """The fall diagnosis of the trial's robot (its sole box in the F/T frames)."""
     leg = setup.kinematics.legs[0]
@@ -744,9 +759,10 @@ def run_humanoid_trial(exp: Experiment, directory: Path, *,
                 saturated = int(np.sum(np.abs(joint_torques)
                                        >= SATURATION * setup.description.torque_limit))
                 saturated_cycles += saturated > 0
+                foot_cops = sole_cops(obs, setup.kinematics)
                 failures.add(t, tilt_of(quat_to_matrix(obs.true_waist_quat)),
-                             -obs.ankle_forces[:, 2], sole_cops(obs, setup.kinematics),
-                             np.linalg.norm(obs.true_sole_velocities[:, :2], axis=1),
+                             -obs.ankle_forces[:, 2], foot_cops,
+                             sliding_speeds(obs, foot_cops, setup.kinematics.ft_height),
                              joint_torques)
                 log.cycle(tel, {
                     "true_com": obs.true_com, "true_com_velocity": obs.true_com_velocity,

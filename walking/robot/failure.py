@@ -9,11 +9,14 @@ have set in; without such an instant, the detection itself):
 
 - ``foot``: the foot that carried most of the load over the window ("left",
   "right"; "both" when neither carried two thirds of it);
-- ``edge_contact``: a foot carrying at least ``edge_load`` of the robot's weight had
+- ``edge_contact``: a foot carrying at least ``edge_load`` of the robot's weight (in
+  effect, alone: at heel strike and toe-off a foot's CoP sits on its border as a
+  matter of course) had
   its centre of pressure (ankle F/T) within ``border_m`` of its sole's border for
   ``edge_cycles`` periods in a row: it stood on an edge or a corner;
-- ``slip``: such a loaded foot slid faster than ``slip_mps`` (its true sole
-  velocity, a diagnosis the controller never sees);
+- ``slip``: such a loaded foot slid faster than ``slip_mps`` where it presses (the
+  true velocity of the sole's point at its centre of pressure, so a foot rolling on
+  an edge is not sliding; a diagnosis the controller never sees);
 - ``torque_saturation``: a joint's torque was at ``saturation`` of its limit.
 
 Numpy only; per-foot arrays are (left, right).
@@ -42,7 +45,7 @@ class FailureSettings:
     window_s: float = 0.5
     onset_tilt_rad: float = 0.14
     border_m: float = 0.015
-    edge_load: float = 0.3
+    edge_load: float = 0.6
     edge_cycles: int = 2
     slip_mps: float = 0.05
     saturation: float = 0.98

@@ -31,8 +31,8 @@ def test_slip_and_saturation_and_both_feet():
     for k in range(50):
         torques = np.zeros(23)
         torques[3] = 49.5 if k == 40 else 10.0
-        m.add(k * DT, 0.0, [W / 2, W / 2], np.zeros((2, 2)), [0.0, 0.1 if k == 45 else 0.0],
-              torques)
+        loads = [W, 0.0] if k % 20 < 10 else [0.0, W]  # stepping: left, right, ...
+        m.add(k * DT, 0.0, loads, np.zeros((2, 2)), [0.1 if k == 45 else 0.0, 0.0], torques)
     d = m.diagnose(49 * DT)
     assert d["foot"] == "both" and d["slip"] and d["torque_saturation"]
     assert not d["edge_contact"]

@@ -87,6 +87,8 @@ class HumanoidObservation:
             the hip pitch joint's child, down), (2, 3) [m].
         true_sole_velocities: Ground truth: each sole frame's linear velocity
             (2, 3) [m/s], world frame.
+        true_sole_angular_velocities: Ground truth: each sole's angular velocity
+            (2, 3) [rad/s], world frame.
     """
 
     time: float
@@ -107,6 +109,7 @@ class HumanoidObservation:
     push_force: np.ndarray
     true_leg_coms: np.ndarray | None = None
     true_sole_velocities: np.ndarray | None = None
+    true_sole_angular_velocities: np.ndarray | None = None
 
 
 def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
@@ -387,17 +390,16 @@ class MujocoHumanoid:
             true_ft_rotations=d.site_xmat[self._fts].reshape(2, 3, 3).copy(),
             push_force=d.xfrc_applied[w, :3].copy(),
             true_leg_coms=d.subtree_com[self._legs].copy(),
-            true_sole_velocities=self._sole_velocities(),
+            **self._sole_velocities(),
         )
 
-    def _sole_velocities(self) -> np.ndarray:
-        out = np.zeros((2, 3))
-        v6 = np.zeros(6)
+    def _sole_velocities(self) -> dict[str, np.ndarray]:
+        out = np.zeros((2, 6))
         for i, site in enumerate(self._soles):
             mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, site,
-                                     v6, 0)
-            out[i] = v6[3:]
-        return out
+                                     out[i], 0)
+        return {"true_sole_velocities": out[:, 3:].copy(),
+                "true_sole_angular_velocities": out[:, :3].copy()}
 
     def fallen(self) -> str | None:
         """Why the robot counts as fallen (see :func:`walking.sim.mujoco.falls.fallen`;
