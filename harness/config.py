@@ -185,6 +185,7 @@ class LandingComplianceConfig(Strict):
     # up to this long after touchdown [s]; default: the gait's double support (the
     # other foot still carries the robot)
     max_hold_s: NonNegativeFloat | None = None
+    max_slope_rad: PositiveFloat = 0.25  # the steepest slope a sole follows and holds
 
 
 class ForceDifferenceConfig(Strict):

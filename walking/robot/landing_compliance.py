@@ -73,6 +73,9 @@ class LandingSettings:
         max_hold_s: While its centre of pressure lies on its sole's border (the
             caller tells: on an edge), the foot stays soft past ``hold_s``, up to
             this long after touchdown [s] (COMAN's gait: its double support).
+        max_slope_rad: The steepest slope (roll or pitch) the sole follows and
+            holds [rad]; beyond it the sole is rolling over, not settling
+            (0.25 rad: a 25 mm step under half of COMAN's 0.2 m sole).
         leg: Whether the whole leg (not the ankle alone) goes soft at touchdown
             and follows the measured joints until the foot has settled.
     """
@@ -85,6 +88,7 @@ class LandingSettings:
     contact_n: float = 30.0
     leg: bool = False
     max_hold_s: float = 0.16
+    max_slope_rad: float = 0.25
 
 
 @dataclass(frozen=True)
@@ -143,7 +147,7 @@ class LandingCompliance:
         swinging = (side_index(phase.other.side)
                     if phase.state is WalkState.SINGLE_SUPPORT else None)
         loaded = np.asarray(normal_forces, dtype=float) > st.contact_n
-        follow = np.asarray(slopes, dtype=float)
+        follow = np.clip(np.asarray(slopes, dtype=float), -st.max_slope_rad, st.max_slope_rad)
         on_edge = np.zeros(2, dtype=bool) if on_edge is None else np.asarray(on_edge, bool)
         settled = np.zeros(2, dtype=bool)
         for i in range(2):
