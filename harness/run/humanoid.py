@@ -9,11 +9,16 @@ IMU attitude, ankle F/T) give the mass positions and the ZMP in the plan frame
 (:mod:`harness.run.sensing`); the framework runs the state machine, planner,
 estimator and MPC; its command strategy turns the model's solution into waist
 and feet targets at ``plant.ik_substeps`` instants; the shared stabilizers
-(touchdown adaptation, IMU torso tilt, static torques, ankle compliance) adjust
-them and the IK turns them into joint targets, which MuJoCo's position actuators
-track at the physics rate (:meth:`HumanoidRig.step`). The robot falls by the
-description's fall limits (:func:`walking.sim.mujoco.falls.fallen`). What the log
-holds: :mod:`harness.log.humanoid_log`.
+(touchdown adaptation, IMU torso tilt, and the foot stabilizers from the ankle
+F/T: landing compliance, force difference control, foot damping) adjust them and
+the IK turns them into joint targets. Each joint is torque controlled inside
+MuJoCo at the physics rate (:meth:`HumanoidRig.step`): an impedance about its
+target, ramped over the period, plus the feed-forward torque of the planned
+motion under the planned foot loads (``plant.feedforward``), clamped to the
+description's torque limit. The robot falls by the description's fall limits
+(:func:`walking.sim.mujoco.falls.fallen`), and a fall is diagnosed
+(:mod:`walking.robot.failure`: which foot, edge contact, slip, torque
+saturation). What the log holds: :mod:`harness.log.humanoid_log`.
 """
 
 import math
@@ -26,9 +31,14 @@ from harness.config.scenarios import disk_center
 from harness.config.schema import DiskScenario, Experiment
 from harness.log.humanoid_log import HumanoidLog
 from harness.run.controller import framework_settings
-from harness.run.humanoid_setup import WALK_KEYFRAME, build_setup
+from harness.run.humanoid_setup import (
+    WALK_KEYFRAME,
+    build_setup,
+    failure_monitor,
+    foot_stabilizer_settings,
+)
 from harness.run.metrics import TrialTrace
-from harness.run.sensing import Sensing, SoleCorners, ZmpComparison
+from harness.run.sensing import Sensing, SoleCorners, ZmpComparison, sliding_speeds, sole_cops
 from harness.run.timing import (
     FRAMEWORK,
     NO_CLOCK,
@@ -47,16 +57,16 @@ from walking.planning.circuit import Circuit, PlanToWorld
 from walking.planning.footsteps import start_point
 from walking.planning.gait import GaitPlan
 from walking.planning.support import distance_outside
-from walking.robot.ankle_compliance import AnkleCompliance, ComplianceGains, planned_points
 from walking.robot.command import PoseTargets, WaistFeetCommand
+from walking.robot.foot_stabilizers import FootStabilizers
 from walking.robot.frames import Measurement, PlanFrame, yaw_of
 from walking.robot.ik import joint_targets, roll_pitch
-from walking.robot.rotations import matrix_to_quat, quat_to_matrix, rot_x, rot_y, rot_z
+from walking.robot.rotations import quat_to_matrix
 from walking.robot.sensors import measured_zmp, tilt_of
 from walking.robot.touchdown import TerrainAdaptation
 from walking.sim.model_plant import Push
+from walking.sim.mujoco.feedforward import PlannedFeedforward
 from walking.sim.mujoco.humanoid import HumanoidObservation, MujocoHumanoid
-from walking.sim.mujoco.statics import StaticTorques
 from walking.state_machine import WalkState
 
 
@@ -116,6 +126,10 @@ def _rms(values: list) -> float:
     return float(np.sqrt(np.mean(np.sum(a**2, axis=-1)))) if a.size else 0.0
 
 
+#: A joint counts as saturated at this fraction of its torque limit.
+SATURATION = 0.98
+
+
 class HumanoidRig:
     """The humanoid and its framework, driven by :func:`harness.run.trial.run_trial`."""
 
@@ -149,14 +163,18 @@ class HumanoidRig:
                                           command=command,
                                           decide_landing=setup.decide_landing,
                                           initial_measurement=self.sensing.measure(obs).measured)
-        self._statics = (StaticTorques(setup.model, setup.description)
-                         if p.gravity_compensation else None)
-        self._adaptation = TerrainAdaptation(plan) if p.terrain_adaptation else None
-        gains = ComplianceGains(**p.ankle_compliance_gains.model_dump())
-        self._compliance = (AnkleCompliance(gains, setup.kinematics.ft_height)
-                            if p.ankle_compliance else None)
-        # (left, right) x (roll, pitch)
-        self._ankle_joints, self._ankle_signs = setup.kinematics.ankle_joints()
+        self._feedforward = (PlannedFeedforward(setup.model, setup.description,
+                                                setup.kinematics, setup.stand, dt,
+                                                p.feedforward == "dynamics")
+                             if p.feedforward != "none" else None)
+        adaptation = TerrainAdaptation(plan) if p.terrain_adaptation else None
+        self._adaptation = adaptation
+        self._feet = FootStabilizers(setup.kinematics, plan, setup.geometry.sole_offsets,
+                                     foot_stabilizer_settings(exp, setup, dt), adaptation)
+        self._failures = failure_monitor(setup, dt)
+        self._mpc_zmp = p.feedforward_zmp == "mpc"
+        self._torques: np.ndarray | None = None
+        self._saturated_cycles = 0
         self._comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
         self._zmp_row = setup.controller.output_names.index("zmp")
         self._steering = (DiskSteering(exp, plan, self.framework)
@@ -189,39 +207,43 @@ class HumanoidRig:
         targets, tel = self.framework.step(obs.time, m.measured)
         clock.mark(FRAMEWORK)
         clock.move(FRAMEWORK, QP, float(tel.solve_time_s.sum()))
-        targets, q, exact = self._joint_targets(obs, m, targets)
+        targets, q, exact, stiffness = self._joint_targets(obs, m, targets, tel)
         clock.mark(STABILIZERS)
-        self._record(obs, m, tel, targets, q, exact)
+        self._record(obs, m, tel, targets, q, exact, stiffness)
         return q
 
-    def _joint_targets(self, obs: HumanoidObservation, m: Measurement, targets: PoseTargets
-                       ) -> tuple[PoseTargets, np.ndarray, bool]:
+    def _joint_targets(self, obs: HumanoidObservation, m: Measurement, targets: PoseTargets,
+                       tel: Telemetry) -> tuple[PoseTargets, np.ndarray, bool, np.ndarray]:
         """The shared stabilizers on the framework's targets, then the IK: the
-        targets as adapted to the ground, joint targets (k, nu) [rad], and whether
-        the IK reached every target exactly."""
-        setup = self.setup
+        targets as adapted to the ground, joint targets (k, nu) [rad], whether the
+        IK reached every target exactly, and the servos' stiffness scales (nu,);
+        the period's feed-forward torques go to ``self._torques``."""
+        setup, dt, t = self.setup, self._dt, obs.time
+        loads = -obs.ankle_forces[:, 2]
         if self._adaptation is not None:  # the feet's ground, from the ankle F/T
-            targets = self._adaptation.adapt(targets, -obs.ankle_forces[:, 2], m.ankles[:, 2])
+            targets = self._adaptation.adapt(targets, loads, m.ankles[:, 2])
+        j = len(targets.times) // 2  # the period's middle substep
+        # the feet's shares of the load and their centres of pressure, by the ZMP
+        # the MPC plans (its feedback included) or the plan's reference
+        share, cops = targets.support_loads(
+            j, tel.predicted_outputs[:, 0, self._zmp_row] if self._mpc_zmp else None)
+        targets = self._feet.adjust_targets(targets, share, loads, dt)
         roll, pitch = roll_pitch(m.waist_rotation)
         gain = self.exp.plant.tilt_gain
         tilt = (-gain * roll, -gain * pitch)
         q, exact = joint_targets(setup.kinematics, targets, setup.stand, tilt)
-        j = len(q) // 2  # the period's middle substep
-        share, cops = targets.support_loads(j)
-        statics = self._statics
-        if statics is not None:  # hold the planned pose under the planned loads
-            R = rot_z(targets.waist_yaw[j]) @ rot_y(tilt[1]) @ rot_x(tilt[0])
-            q += statics.target_offsets(targets.waist[j], matrix_to_quat(R), q[j],
-                                        share * statics.weight, cops)
-        if self._compliance is not None:  # foot damping: the ankles yield to the F/T
-            points = planned_points(cops, targets.soles[j], targets.foot_yaws[j],
-                                    setup.geometry.sole_offsets)
-            q[:, self._ankle_joints] += self._ankle_signs * self._compliance.update(
-                obs.ankle_forces, obs.ankle_torques, points, self._dt).ravel()
-        return targets, q, exact
+        q, stiffness = self._feet.adjust_joints(
+            t, dt, q, targets, cops, obs.joint_positions, m.waist_rotation,
+            obs.ankle_forces, obs.ankle_torques, m.ankles[:, 2])
+        self.backend.set_stiffness(stiffness)
+        ff = self._feedforward
+        self._torques = (ff.torques(targets, q[-1], tilt, share, cops, self.backend.damping)
+                         if ff is not None else None)
+        return targets, q, exact, stiffness
 
     def _record(self, obs: HumanoidObservation, m: Measurement, tel: Telemetry,
-                targets: PoseTargets, q: np.ndarray, exact: bool) -> None:
+                targets: PoseTargets, q: np.ndarray, exact: bool, stiffness: np.ndarray
+                ) -> None:
         """Log the cycle and add it to the trace (ground truth in the plan frame)."""
         t, log, plan, extra, trace = obs.time, self._log, self.plan, self._extra, self.trace
         predicted = self._predicted
@@ -256,7 +278,16 @@ class HumanoidRig:
         wyaw = yaw_of(waist_R)
         self._yaw += math.remainder(wyaw - self._last_yaw, 2 * math.pi)
         self._last_yaw = wyaw
-        torque = float(np.abs(self.backend.data.actuator_force).max())
+        joint_torques = self.backend.joint_torques
+        torque = float(np.abs(joint_torques).max())
+        saturated = int(np.sum(np.abs(joint_torques)
+                               >= SATURATION * self.setup.description.torque_limit))
+        self._saturated_cycles += saturated > 0
+        kin = self.setup.kinematics
+        foot_cops = sole_cops(obs, kin)
+        self._failures.add(t, tilt_of(waist_R), -obs.ankle_forces[:, 2], foot_cops,
+                           sliding_speeds(obs, foot_cops, kin.ft_height), joint_torques)
+        torques = self._torques
         self.clock.mark(TRUTH)
         log.cycle(tel, {
             "true_com": obs.true_com, "true_com_velocity": obs.true_com_velocity,
@@ -275,6 +306,10 @@ class HumanoidRig:
             "plan_frame_yaw_rad": frame.yaw,
             "support_slip": frame.target - frame.anchor,
             "peak_torque_nm": torque,
+            "joint_torques": joint_torques, "saturated_joints": saturated,
+            "feedforward_torques": (torques if torques is not None
+                                    else np.zeros(len(joint_torques))),
+            "stiffness_scale": stiffness, **self._feet.telemetry,
         }, models)
         self.clock.mark(RECORDING)
         log.visuals(t, self.backend.data, support, world_zmp, obs.push_force)
@@ -297,7 +332,7 @@ class HumanoidRig:
     def step(self, q: np.ndarray) -> HumanoidObservation:
         """The joint targets, one per equal slice of the control period."""
         self.clock.mark(TRUTH)
-        obs = self.backend.step_targets(q, self._dt)
+        obs = self.backend.step_ramp(q, self._dt, self._torques)
         self.clock.mark(PHYSICS)
         self._world_com.append(obs.true_com[:2].copy())
         self._world_soles.append(self._sole_corners(obs))
@@ -312,12 +347,17 @@ class HumanoidRig:
         """The true COM's ground track and the soles' corners, world frame."""
         return np.asarray(self._world_com), np.asarray(self._world_soles)
 
-    def metrics(self, obs: HumanoidObservation) -> dict:
+    def metrics(self, obs: HumanoidObservation, fell_at: float | None) -> dict:
         """Distance, heading, the ZMP prediction and model errors, the calibration
-        bias, IK clipping, peak torque and the real-time factor."""
+        bias, IK clipping, peak torque, torque saturation, the real-time factor,
+        and how a fall began (``fall_*``, :mod:`walking.robot.failure`)."""
         wall = time.perf_counter() - self._wall
-        return _humanoid_metrics(self.exp, obs, np.asarray(self._world_com), self._yaw, wall,
-                                 self._extra, self._ik_clipped, self._peak_torque)
+        out = _humanoid_metrics(self.exp, obs, np.asarray(self._world_com), self._yaw, wall,
+                                self._extra, self._ik_clipped, self._peak_torque)
+        out["saturated_cycles"] = int(self._saturated_cycles)
+        if fell_at is not None:
+            out.update({f"fall_{k}": v for k, v in self._failures.diagnose(fell_at).items()})
+        return out
 
 
 def _humanoid_metrics(exp: Experiment, obs: HumanoidObservation, com: np.ndarray,

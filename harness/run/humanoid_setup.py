@@ -16,13 +16,19 @@ import numpy as np
 from harness.config.scenarios import footsteps as scenario_footsteps
 from harness.config.schema import Experiment
 from harness.run.controller import build_controller
-from walking.models import LegBinding, LinearModel, ThreeMassModel
+from walking.models import GRAVITY, LegBinding, LinearModel, ThreeMassModel
 from walking.planning.footsteps import Footstep
 from walking.planning.gait import FootGeometry, GaitPlan
+from walking.robot.ankle_compliance import ComplianceGains
 from walking.robot.description import RobotDescription
+from walking.robot.failure import FailureMonitor
+from walking.robot.foot_stabilizers import FootStabilizerSettings
+from walking.robot.force_difference import ForceDifferenceSettings, gain_for
 from walking.robot.kinematics import RobotKinematics, kinematics
+from walking.robot.landing_compliance import LandingSettings
 from walking.robot.mass_map import BodyGeometry, MassMap
 from walking.sim.mujoco.model import add_stand_keyframe, build_spec, check_joint_order
+from walking.sim.mujoco.statics import force_difference_stiffness
 from walking.sim.mujoco.summary import robot_summary, three_mass_model
 from walking.sim.mujoco.tiles import (
     TileField,
@@ -149,3 +155,36 @@ def build_setup(exp: Experiment) -> HumanoidSetup:
         com_height=g.com_height_m or summary["com_height"], t_start=g.start_s)
     return HumanoidSetup(description, kin, spec, model, summary, geometry, controller,
                          decide_landing, mass_map, three_mass, plan, stand, terrain)
+
+
+def foot_stabilizer_settings(exp: Experiment, setup: HumanoidSetup, dt: float
+                             ) -> FootStabilizerSettings:
+    """The foot stabilizers the plant config switches on, with their settings; the
+    force difference control's default gain by its rule (half the loop gain on the
+    standing robot's measured force-difference stiffness), the landing compliance's
+    longest hold by the gait's double support."""
+    p = exp.plant
+    landing = None
+    if p.landing_compliance:
+        ls = p.landing_compliance_settings.model_dump()
+        if ls["max_hold_s"] is None:
+            ls["max_hold_s"] = exp.gait.double_support_s
+        landing = LandingSettings(**ls)
+    force = None
+    if p.force_difference:
+        fd = p.force_difference_settings.model_dump()
+        if fd["gain_mpns"] is None:
+            fd["gain_mpns"] = gain_for(force_difference_stiffness(setup.description), dt)
+        force = ForceDifferenceSettings(**fd)
+    ankle = (ComplianceGains(**p.ankle_compliance_gains.model_dump())
+             if p.ankle_compliance else None)
+    return FootStabilizerSettings(landing=landing, force_difference=force, ankle=ankle)
+
+
+def failure_monitor(setup: HumanoidSetup, dt: float) -> FailureMonitor:
+    """The fall diagnosis of the trial's robot (its sole box in the F/T frames)."""
+    leg = setup.kinematics.legs[0]
+    weight = float(setup.summary["total_mass"]) * GRAVITY
+    return FailureMonitor(leg.sole_centre[:2] - leg.sole_half[:2],
+                          leg.sole_centre[:2] + leg.sole_half[:2], weight,
+                          setup.description.torque_limit, dt)

@@ -123,7 +123,7 @@ class PlantRig:
         """The masses' COM every cycle (the plan frame is the world's); no soles."""
         return np.asarray(self.trace.com), None
 
-    def metrics(self, obs: PlantObservation) -> dict:
+    def metrics(self, obs: PlantObservation, fell_at: float | None) -> dict:
         """Nothing beyond the shared metrics."""
         return {}
 

@@ -3,7 +3,8 @@
 :class:`Sensing` turns an observation into the framework's plan-frame
 measurements (joint encoders, IMU attitude, ankle F/T) and into plan-frame
 ground truth; :class:`ZmpComparison` gives each model's ZMP for the true motion
-beside the ankle sensors'; :class:`SoleCorners` the soles on the ground. Ground
+beside the ankle sensors'; :class:`SoleCorners` the soles on the ground; :func:`sole_cops` and
+:func:`sliding_speeds` what the fall diagnosis watches. Ground
 truth feeds the log and the metrics only, unless ``plant.ground_truth_state``
 says otherwise.
 """
@@ -16,8 +17,9 @@ from harness.run.humanoid_setup import HumanoidSetup
 from walking.models import GRAVITY, ThreeMassModel
 from walking.planning.gait import side_index
 from walking.robot.frames import Measurement, PlanFrame, measure, yaw_of
+from walking.robot.kinematics import RobotKinematics
 from walking.robot.rotations import quat_to_matrix
-from walking.robot.sensors import base_orientation_from_imu
+from walking.robot.sensors import base_orientation_from_imu, foot_cop
 from walking.sim.mujoco.humanoid import HumanoidObservation
 
 
@@ -129,3 +131,28 @@ class SoleCorners:
     def __call__(self, obs: HumanoidObservation) -> np.ndarray:
         R = obs.true_ft_rotations[:, :2, :2]  # (2, 2, 2)
         return obs.true_sole_positions[:, None, :2] + np.einsum("fij,fcj->fci", R, self._local)
+
+
+def sole_cops(obs: HumanoidObservation, kin: RobotKinematics) -> np.ndarray:
+    """Each loaded foot's centre of pressure (2, 2) [m] in its F/T site frame (NaN
+    for a foot in the air)."""
+    out = np.full((2, 2), np.nan)
+    for i in range(2):
+        if -obs.ankle_forces[i, 2] > kin.contact_threshold:
+            out[i] = foot_cop(obs.ankle_forces[i], obs.ankle_torques[i], kin.ft_height)[:2]
+    return out
+
+
+def sliding_speeds(obs: HumanoidObservation, cops: np.ndarray, height: float) -> np.ndarray:
+    """Each foot's true horizontal speed (2,) [m/s] at its centre of pressure (``cops``
+    in the F/T site frames, ``height`` above the sole; at the sole frame for a foot
+    in the air)."""
+    out = np.zeros(2)
+    for i in range(2):
+        R = obs.true_ft_rotations[i]
+        site = obs.true_ft_positions[i]
+        point = site + R @ np.array([*np.nan_to_num(cops[i]), -height])
+        v = obs.true_sole_velocities[i] + np.cross(obs.true_sole_angular_velocities[i],
+                                                   point - obs.true_sole_positions[i])
+        out[i] = float(np.linalg.norm(v[:2]))
+    return out

@@ -21,7 +21,7 @@ from pathlib import Path
 from harness.config.schema import Experiment
 from harness.log.provenance import code_fingerprint
 from harness.run.status import record_stop
-from harness.run.trial import run_trial
+from harness.run.trial import looping, run_trial, stop_request
 from walking.robot.description import description_digest
 
 STORE_DIR = "_trials"
@@ -55,9 +55,11 @@ _in_trial, _stopping = threading.Event(), threading.Event()
 def _stop_on_sigterm() -> None:
     """In a worker process, turn SIGTERM into SystemExit so the trial cleans up.
 
-    During a trial the first SIGTERM raises SystemExit in it (its status and log
-    footer get written) and later ones are ignored until that is done; an idle
-    worker, with nothing to clean up, exits at once.
+    During a trial the first SIGTERM asks the trial loop to stop at its next
+    cycle's end (:data:`harness.run.trial.stop_request`), where it raises
+    SystemExit (its status and log footer get written); outside the loop (the
+    setup, the metrics) it raises SystemExit at once. Later ones are ignored until
+    that is done; an idle worker, with nothing to clean up, exits at once.
     """
     if threading.current_thread() is not threading.main_thread():
         return  # a thread of a Dask worker: the worker process handles its signals
@@ -68,6 +70,9 @@ def _stop_on_sigterm() -> None:
         if _stopping.is_set():
             return
         _stopping.set()
+        if looping.is_set():
+            stop_request.set()  # the loop stops at its next cycle's end
+            return
         sys.exit(128 + signum)  # SystemExit runs the trial's cleanup: status, log footer
 
     signal.signal(signal.SIGTERM, stop)
@@ -84,6 +89,7 @@ def execute_trial(trial_json: str, directory: str) -> dict:
     _stop_on_sigterm()
     trial = Experiment.model_validate_json(trial_json)
     path = Path(directory)
+    stop_request.clear()
     _in_trial.set()
     try:
         if path.exists():

@@ -15,10 +15,14 @@ control period until the trial's end (:func:`~harness.config.schedule.trial_end`
 It writes ``log.mcap``, ``metrics.json`` and ``status.json`` into the trial's
 directory; ``status.json`` says ``running`` while it runs, then ``done``, or
 ``interrupted`` / ``error`` if something stopped it (:mod:`harness.run.status`).
+A stop asked from outside (:data:`stop_request`, set by a worker's SIGTERM) ends
+the loop at the next cycle's end, never inside a write, so the log keeps its footer.
 The metrics are the same on both backends (:func:`~harness.run.metrics.trial_metrics`,
 the scenario's, the pushes'), plus each rig's own.
 """
 
+import signal
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -92,8 +96,15 @@ class Rig(Protocol):
         """The COM's ground track (N, 2) and the soles' corners (N, 2, 4, 2) or None,
         world frame [m], for the scenario's success."""
 
-    def metrics(self, obs: Any) -> dict:
-        """The rig's own metrics at the trial's end."""
+    def metrics(self, obs: Any, fell_at: float | None) -> dict:
+        """The rig's own metrics at the trial's end (``fell_at``: when it fell [s])."""
+
+
+#: Set to stop the running trial at the next cycle's end (a worker's SIGTERM handler,
+#: :mod:`harness.run.store`): it ends as if SIGTERM had raised SystemExit there.
+stop_request = threading.Event()
+#: Set while the trial loop runs (where :data:`stop_request` is checked every cycle).
+looping = threading.Event()
 
 
 def make_rig(exp: Experiment, clock: CycleClock | None = None) -> Rig:
@@ -125,6 +136,7 @@ def run_trial(exp: Experiment, directory: Path, *,
     with rig.open_log(directory / "log.mcap") as log:
         obs = rig.reset(trial_pushes, log)
         clock.restart()
+        looping.set()
         try:
             while obs.time < trial_end(exp, plan) - 1e-9:
                 try:
@@ -139,6 +151,8 @@ def run_trial(exp: Experiment, directory: Path, *,
                 reason = rig.judge(obs)
                 clock.mark(LOOP)
                 clock.cycle()
+                if stop_request.is_set():  # a safe point: no write is half done
+                    raise SystemExit(128 + signal.SIGTERM)
                 if reason:
                     fell_at = obs.time
                     log.event(obs.time, f"fall: {reason}", "error")
@@ -152,10 +166,12 @@ def run_trial(exp: Experiment, directory: Path, *,
         except BaseException as error:  # the log is closed by the recorder either way
             write_status(directory, stopped_status(error), error, obs.time)
             raise
+        finally:
+            looping.clear()
     fell = reason is not None
     com, soles = rig.path()
     metrics = trial_metrics(rig.trace, fell=fell, fall_reason=reason)
-    metrics.update(rig.metrics(obs))
+    metrics.update(rig.metrics(obs, fell_at))
     metrics.update(scenario_metrics(exp, plan.footsteps, com, fell, soles))
     metrics.update(ramp_metrics(exp, trial_pushes, obs.time, fell_at, rig.total_mass_kg))
     metrics.update(push_metrics(exp, trial_pushes, plan, obs.time))

@@ -99,6 +99,8 @@ CASES = [
     ("terrain", ["sweep={}", "scenario.terrain.max_height_m=0.01"],
      "scenario.terrain.max_height_m"),
     ("terrain", ["sweep={}", "scenario.n_steps=3"], "scenario.n_steps"),
+    ("terrain", ["sweep={}", "scenario.terrain.ground_height_m=0.03"],
+     "scenario.terrain.ground_height_m"),
     # the disk and the omnidirectional schedule
     ("disk", ["search=[]", "scenario.disk_radius_m=2.0"], "scenario.disk_radius_m"),
     ("disk", ["search=[]", "scenario.keep_distance_m=1.0"], "scenario.keep_distance_m"),
@@ -127,7 +129,7 @@ CASES = [
     # the humanoid
     ("walk_forward", ["plant.ik_substeps=0"], "plant.ik_substeps"),
     ("walk_forward", ["plant.tilt_gain=-1"], "plant.tilt_gain"),
-    ("walk_forward", ["plant.gravity_compensation=\"no\""], "plant.gravity_compensation"),
+    ("walk_forward", ["plant.feedforward=\"full\""], "plant.feedforward"),
     ("walk_forward", ["plant.waist_height_m=0"], "plant.waist_height_m"),
     ("walk_forward", ["plant.leg_mass_kg=15"], "plant.leg_mass_kg"),
     ("walk_forward", ["plant.physics_dt_s=0.00001"], "plant.physics_dt_s"),

@@ -38,6 +38,9 @@ SEARCH = ('search=[{metric = "max_force_positive_n", key = "scenario.push.force_
           "low = 0.0, high = 800.0, resolution = 25.0}]")
 SWEEP = [str(ROOT / "experiments/disturbance.toml"), "--jobs", "1",
          "--set", SEARCH, "--set", "scenario.push.recovery_s=2.0"]
+#: Trials long enough that a signal sent while one records lands inside it, not
+#: after its end (a short trial can finish between the check and the signal).
+LONG_SWEEP = [*SWEEP[:-1], "scenario.push.recovery_s=12.0"]
 runner = CliRunner()
 
 
@@ -106,7 +109,7 @@ def test_sigkill_mid_sweep_reads_interrupted_and_resumes(tmp_path):
                                        ("Ctrl-C to the group", 130)])
 def test_sigterm_and_ctrl_c_end_the_run_and_its_workers(tmp_path, how, code):
     store = tmp_path / "_trials"
-    process = _start(tmp_path, SWEEP)
+    process = _start(tmp_path, LONG_SWEEP)
     _wait_for(lambda: _running_log(store))
     if how == "SIGTERM to the parent":
         os.kill(process.pid, signal.SIGTERM)  # the parent must stop its workers itself
@@ -116,7 +119,8 @@ def test_sigterm_and_ctrl_c_end_the_run_and_its_workers(tmp_path, how, code):
     assert process.returncode == code, stderr
     assert "run the same command again to resume" in stderr and "Traceback" not in stderr
     interrupted = [d for d, r in _records(store).items() if r["status"] == "interrupted"]
-    assert interrupted and not [r for r in _records(store).values() if r["status"] == "running"]
+    records = _records(store)
+    assert interrupted and not [r for r in records.values() if r["status"] == "running"], records
     for trial in interrupted:  # the footer was written: a complete, CRC-valid file
         result = runner.invoke(app, ["inspect", str(trial / "log.mcap")])
         assert result.exit_code == 0, result.output

@@ -90,7 +90,7 @@ def test_the_rigs_path_is_the_masses_com_and_it_adds_no_metrics(tmp_path, monkey
     com, soles = rig.path()
     assert soles is None and com.shape == (len(rig.trace.time), 2)
     np.testing.assert_allclose(com[0], [0.0, 0.0], atol=1e-6)  # standing between the feet
-    assert rig.metrics(None) == {}
+    assert rig.metrics(None, None) == {}
 
 
 def test_the_noise_follows_the_seed(tmp_path):

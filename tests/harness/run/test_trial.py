@@ -81,7 +81,7 @@ class FakeRig:
     def path(self):
         return np.asarray(self.trace.com), None
 
-    def metrics(self, obs):
+    def metrics(self, obs, fell_at):
         return dict(self.own)
 
 

@@ -51,7 +51,9 @@ def test_the_floor_the_stand_keyframe_and_the_camera(model):
     assert floor.type[0] == mujoco.mjtGeom.mjGEOM_PLANE and floor.bodyid[0] == 0
     key = model.key(N.STAND_KEYFRAME)
     assert key.qpos[2] == pytest.approx(COMAN.stand_waist_height)
-    np.testing.assert_array_equal(key.ctrl, key.qpos[7:])
+    # the servos' targets are their activations; no ramp and no feed-forward at rest
+    np.testing.assert_array_equal(key.act, key.qpos[7:])
+    np.testing.assert_array_equal(key.ctrl, np.zeros(2 * len(COMAN.actuated)))
     cam = model.camera(N.TRACK_CAMERA)
     assert model.cam_mode[cam.id] == mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM
 
@@ -72,3 +74,11 @@ def test_the_builders_names_are_distinct_from_the_descriptions(model):
     assert not set(own) & described
     sensors = [model.sensor(i).name for i in range(model.nsensor)]
     assert len(set(sensors)) == len(sensors)
+
+
+def test_every_joint_has_its_servo_and_its_feed_forward_motor(model):
+    for joint in COMAN.actuated:
+        j = model.joint(joint).id
+        for name in (joint, N.feedforward_actuator(joint)):
+            act = model.actuator(name)
+            assert (act.trntype[0], act.trnid[0]) == (mujoco.mjtTrn.mjTRN_JOINT, j)
