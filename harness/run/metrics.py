@@ -52,14 +52,19 @@ def _rms(values: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(values)))) if values.size else 0.0
 
 
-def trial_metrics(trace: TrialTrace, fell: bool, fall_reason: str | None) -> dict:
-    """The metrics every trial reports (see the README for their definitions)."""
+def trial_metrics(trace: TrialTrace, fell: bool, fall_reason: str | None,
+                  duration_s: float | None = None) -> dict:
+    """The metrics every trial reports (see the README for their definitions);
+    ``duration_s``: the simulated time at the end or the fall [s] (default: the
+    trace's last time)."""
     a = trace.arrays()
     n = a["time"].size
+    if duration_s is None:
+        duration_s = float(a["time"][-1]) if n else 0.0
     return {
         "fell": bool(fell),
         "fall_reason": fall_reason,
-        "duration_s": float(a["time"][-1]) if n else 0.0,
+        "duration_s": float(duration_s),
         "zmp_max_violation_m": float(a["zmp_outside"].max()) if n else 0.0,
         "capture_point_max_outside_m": float(a["capture_outside"].max()) if n else 0.0,
         "zmp_rms_error_m": _rms(np.linalg.norm(a["zmp"] - a["zmp_reference"], axis=-1)),

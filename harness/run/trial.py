@@ -170,7 +170,7 @@ def run_trial(exp: Experiment, directory: Path, *,
             looping.clear()
     fell = reason is not None
     com, soles = rig.path()
-    metrics = trial_metrics(rig.trace, fell=fell, fall_reason=reason)
+    metrics = trial_metrics(rig.trace, fell=fell, fall_reason=reason, duration_s=obs.time)
     metrics.update(rig.metrics(obs, fell_at))
     metrics.update(scenario_metrics(exp, plan.footsteps, com, fell, soles))
     metrics.update(ramp_metrics(exp, trial_pushes, obs.time, fell_at, rig.total_mass_kg))

@@ -111,11 +111,6 @@ def test_the_rigs_path_is_the_true_com_and_soles_every_cycle(short_trial):
     np.testing.assert_allclose(start.mean(axis=1), [[f.x, f.y] for f in feet], atol=5e-3)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "the humanoid's duration_s is the last cycle's start (HumanoidRig._record appends "
-    "trace.time before the step), one control period short of simulated_s; the model "
-    "plant appends it after the step. README: duration_s is the simulated time until "
-    "the end or the fall"))
 def test_duration_is_the_simulated_time_as_on_the_model_plant(short_trial):
     _, _, m = short_trial
     assert m["duration_s"] == pytest.approx(m["simulated_s"])
