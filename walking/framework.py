@@ -54,7 +54,7 @@ from walking.control.landing import LandingDecision, SwingCorrection, min_jerk
 from walking.control.mpc import MpcSettings, MpcSolution, PlaneReferences, WalkingMpc
 from walking.exceptions import ModelDefinitionError, PlanningError
 from walking.models.bound_legs import BoundThreeMass, second_difference
-from walking.models.linear_model import LinearModel
+from walking.models.linear_model import LinearModel, by_stance, left_torso_right_jerks
 from walking.planar import mean_yaw, rot2
 from walking.planning.footsteps import Footstep
 from walking.planning.gait import GaitPlan, GaitSample, side_index
@@ -236,12 +236,8 @@ class PlantCommand:
     def command(self, cycle: CycleSolution) -> tuple[np.ndarray, np.ndarray]:
         """The plant's jerks (2, 3), twice (they are the command)."""
         first_input, solutions = cycle.first_input, cycle.solutions
-        jerks = np.zeros((2, 3))
-        jerks[:, 1] = first_input[:, self.model.torso_index]
+        jerks = left_torso_right_jerks(self.model, first_input, cycle.stance)
         if self.free_legs:
-            stance, swing = self.model.leg_indices
-            left, right = (stance, swing) if cycle.stance == 0 else (swing, stance)
-            jerks[:, 0], jerks[:, 2] = first_input[:, left], first_input[:, right]
             return jerks, jerks
         t = self.model.torso_index
         torso = np.stack([s.predicted_states[:, 3 * t] for s in solutions])  # (plane, N_p)
@@ -400,8 +396,8 @@ class WalkingFramework:
         """Model-order mass references at sample k, of shape (n_masses, 2)."""
         if not self._free:
             return sample.hip[k][None]
-        legs = sample.leg_masses[k]
-        return np.stack([legs[self._stance], sample.hip[k], legs[1 - self._stance]])
+        stance, swing = by_stance(self._stance, *sample.leg_masses[k])
+        return np.stack([stance, sample.hip[k], swing])
 
     def _model_measurements(self, measured: np.ndarray, zmp_offset: np.ndarray
                             ) -> np.ndarray:
@@ -412,7 +408,7 @@ class WalkingFramework:
         y[:, 3] -= zmp_offset
         if not self._free:
             return y[:, [1, *zmp]]
-        stance, swing = (0, 2) if self._stance == 0 else (2, 0)
+        stance, swing = by_stance(self._stance, 0, 2)  # y: (left, torso, right, ZMP)
         return y[:, [stance, 1, swing, *zmp]]
 
     # --- the cycle ------------------------------------------------------------------
@@ -609,8 +605,7 @@ class WalkingFramework:
         """One plane's references and bounds (MPC frame)."""
         columns = {"zmp": zmp}
         if legs is not None:
-            columns["stance"] = legs[:, self._stance]
-            columns["swing"] = legs[:, 1 - self._stance]
+            columns["stance"], columns["swing"] = by_stance(self._stance, legs[:, 0], legs[:, 1])
         outputs = np.stack([columns[name] for name in self.model.output_names], axis=1)
         if "swing" not in columns:  # no swing output: nothing reads these bounds
             swing_lower, swing_upper = self._unbounded
@@ -646,8 +641,8 @@ class WalkingFramework:
             leg = self.model.legs(positions[0][None], legs[:1])[0]  # (2, 2)
             masses = np.stack([leg[0], positions[0], leg[1]])
         elif self._free:
-            order = [0, 1, 2] if self._stance == 0 else [2, 1, 0]
-            masses = positions[order]
+            left, right = by_stance(self._stance, 0, 2)  # positions: (stance, torso, swing)
+            masses = positions[[left, 1, right]]
         else:
             masses = positions
         return Telemetry(

@@ -7,7 +7,7 @@ finite series; no matrix exponential is needed.
 
 from dataclasses import dataclass
 from math import factorial
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -108,3 +108,24 @@ def discretize_zoh(
     else:
         raise ModelDefinitionError("A must be nilpotent (a chain of integrators)")
     return DiscreteModel(A_d=Md[:n, :n], B_d=Md[:n, n:], C_d=np.array(C), dt=dt)
+
+
+def by_stance(stance: int, first: Any, second: Any) -> tuple[Any, Any]:
+    """A pair reordered between (left, right) and (stance, swing), the two orders of
+    the legs: as it is when the left foot (``stance`` 0) supports, swapped when the
+    right one (1) does. The map is its own inverse: it turns either into the other."""
+    return (first, second) if stance == 0 else (second, first)
+
+
+def left_torso_right_jerks(model: LinearModel, first_input: np.ndarray, stance: int
+                           ) -> np.ndarray:
+    """A model's first jerks (2, n_masses), both planes, as the plants' (left, torso,
+    right) (2, 3); zero for the masses it lacks (the LIPM's legs). ``stance``: the
+    support foot (0 left, 1 right), which tells the model's (stance, swing) legs
+    apart."""
+    jerks = np.zeros((2, 3))
+    jerks[:, 1] = first_input[:, model.torso_index]
+    if model.leg_indices is not None:
+        left, right = by_stance(stance, *model.leg_indices)
+        jerks[:, 0], jerks[:, 2] = first_input[:, left], first_input[:, right]
+    return jerks

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from walking.models.linear_model import LinearModel
+from walking.models.linear_model import LinearModel, left_torso_right_jerks
 from walking.planar import rotate
 from walking.planning.gait import GaitPlan
 from walking.robot.mass_map import MassMap
@@ -133,14 +133,5 @@ class WaistFeetCommand:
                               g.ankles_of_soles(feet, yaws, cos_sin), yaws,
                               feet, sample.zmp, sample.state == WalkState.SINGLE_SUPPORT,
                               sample.stance_side)
-        return targets, self._mass_jerks(cycle)
+        return targets, left_torso_right_jerks(self.model, cycle.first_input, cycle.stance)
 
-    def _mass_jerks(self, cycle) -> np.ndarray:
-        """The model's jerks as (left, torso, right); zero for masses it lacks."""
-        jerks = np.zeros((2, 3))
-        jerks[:, 1] = cycle.first_input[:, self.model.torso_index]
-        if self.model.leg_indices is not None:
-            stance, swing = self.model.leg_indices
-            left, right = (stance, swing) if cycle.stance == 0 else (swing, stance)
-            jerks[:, 0], jerks[:, 2] = cycle.first_input[:, left], cycle.first_input[:, right]
-        return jerks

@@ -9,7 +9,7 @@ import scipy.linalg
 
 from walking.exceptions import ModelDefinitionError
 from walking.models import LipmModel, ThreeMassModel, discretize_zoh
-from walking.models.linear_model import triple_integrators
+from walking.models.linear_model import by_stance, left_torso_right_jerks, triple_integrators
 
 MODELS = [ThreeMassModel(), LipmModel(), ThreeMassModel(m_swing=7.0, z_torso=1.0)]
 
@@ -90,3 +90,20 @@ def test_discretize_rejects_non_positive_period(dt):
 def test_discretize_rejects_non_nilpotent_state_matrix(A):
     with pytest.raises(ModelDefinitionError, match="nilpotent"):
         discretize_zoh(A, np.array([[0.0], [1.0]]), np.eye(2), 0.02)
+
+
+def test_by_stance_swaps_for_a_right_stance_and_is_its_own_inverse():
+    assert by_stance(0, "l", "r") == ("l", "r")
+    assert by_stance(1, "l", "r") == ("r", "l")
+    for stance in (0, 1):
+        assert by_stance(stance, *by_stance(stance, "a", "b")) == ("a", "b")
+
+
+def test_left_torso_right_jerks_put_each_leg_on_its_side():
+    first = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])  # (plane, stance/torso/swing)
+    model = ThreeMassModel()
+    np.testing.assert_array_equal(left_torso_right_jerks(model, first, 0), first)
+    np.testing.assert_array_equal(left_torso_right_jerks(model, first, 1), first[:, ::-1])
+    lipm = LipmModel()
+    np.testing.assert_array_equal(left_torso_right_jerks(lipm, first[:, :1], 1),
+                                  [[0.0, 1.0, 0.0], [0.0, 4.0, 0.0]])
