@@ -108,3 +108,19 @@ def test_the_harness_imports_downward_only(graph):
 def test_every_harness_module_is_in_a_layer():
     strays = [m for m in project_modules() if m.startswith("harness.") and _layer(m) is None]
     assert not strays
+
+
+#: Modules with nothing of their own to test: the CLI's ``python -m`` entry and the
+#: exception types (every test that provokes an error checks them).
+UNMIRRORED = {"harness.cli.__main__", "walking.exceptions"}
+
+
+def test_every_module_has_a_test_file_at_its_mirrored_path():
+    missing = []
+    for name, path in project_modules().items():
+        if path.name == "__init__.py" or name in UNMIRRORED:
+            continue
+        rel = path.relative_to(ROOT)
+        if not (ROOT / "tests" / rel.parent / f"test_{rel.name}").is_file():
+            missing.append(str(rel))
+    assert not missing, f"no tests/<path>/test_<module>.py for: {missing}"
