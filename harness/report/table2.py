@@ -290,16 +290,32 @@ def _magnitude(value: float | None) -> float | None:
     return None if value is None else abs(value)
 
 
+#: The fall diagnosis (``walking.robot.failure``) counted in the terrain table.
+FAILURE_FLAGS = ("edge_contact", "slip", "torque_saturation")
+
+
 def terrain_table(run: Run | None) -> pd.DataFrame | None:
-    """Success rate and mean distance covered before a fall, per tile size and model."""
+    """Per tile size and model: success rate, mean distance covered before a fall,
+    and the failure modes of its falls (``falls``: how many; the foot that carried
+    the robot as its fall began, ``left / right / both``; how many began with a
+    sole on an edge, a slipping foot, a joint at its torque limit)."""
     if run is None:
         return None
     rows = []
     for aggregate in run.metrics.get("aggregates", []):
-        rows.append({"tile_m": aggregate["point"].get("scenario.terrain.tile_m"),
-                     "controller": aggregate["model"], "trials": aggregate["trials"],
-                     "success_rate": aggregate["success_rate"],
-                     "distance_before_fall_m": aggregate.get("distance_before_fall_m_mean")})
+        tile = aggregate["point"].get("scenario.terrain.tile_m")
+        falls = [t for t in all_trials(run, aggregate["model"])
+                 if t["point"].get("scenario.terrain.tile_m") == tile and t.get("fell")]
+        feet = [t.get("fall_foot") for t in falls]
+        row = {"tile_m": tile, "controller": aggregate["model"], "trials": aggregate["trials"],
+               "success_rate": aggregate["success_rate"],
+               "distance_before_fall_m": aggregate.get("distance_before_fall_m_mean"),
+               "falls": len(falls),
+               "fall foot (left / right / both)": " / ".join(
+                   str(feet.count(side)) for side in ("left", "right", "both"))}
+        row.update({flag.replace("_", " "): sum(bool(t.get(f"fall_{flag}")) for t in falls)
+                    for flag in FAILURE_FLAGS})
+        rows.append(row)
     return pd.DataFrame(rows).sort_values(["tile_m", "controller"]) if rows else None
 
 
@@ -472,6 +488,13 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
     terrain = terrain_table(runs.get("terrain"))
     if terrain is not None:
         blocks += [("h2", "Terrain per tile size"),
+                   ("p", "Success: the COM left the square's far edge with no fall. Each "
+                         "fall's diagnosis, over the half second before its onset (the waist "
+                         "tilting past 0.14 rad): the foot that carried most of the weight, "
+                         "a foot carrying most of it with its centre of pressure on its "
+                         "sole's border (edge contact), a loaded foot sliding at its centre "
+                         "of pressure, a joint at its torque limit "
+                         "(walking/robot/failure.py)."),
                    ("table", terrain.map(fmt).set_index("tile_m"))]
     zmp = zmp_table(runs)
     if len(zmp):
