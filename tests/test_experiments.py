@@ -24,6 +24,9 @@ SHORT_SEARCH = [
     "scenario.push.start_s=1.0", "scenario.push.recovery_s=0.4",
     'search=[{metric = "max_force_positive_n", key = "scenario.push.force_n", '
     "low = 0.0, high = 40.0, resolution = 20.0}]"]
+SHORT_TERRAIN_SEARCH = [
+    'search=[{metric = "max_tile_height_m", key = "scenario.terrain.max_height_m", '
+    "low = 0.025, high = 0.035, resolution = 0.01}]"]
 SHORT = {
     "path": ["scenario.goal=[0.6, -0.5]", "scenario.obstacles=[]", "scenario.settle_s=0.2"],
     # a small disk: 5 m round at 0.25 m steps
@@ -42,8 +45,9 @@ def short_overrides(exp) -> list[str]:
     if s.kind != "walk":
         return out + SHORT[s.kind]
     if s.terrain is not None:  # a 0.4 m square of tiles, crossed in 7 steps
-        return out + ["scenario.n_steps=7", "scenario.terrain.size_m=0.4",
-                      "scenario.terrain.tile_m=0.2", "scenario.settle_s=0.2"]
+        out += ["scenario.n_steps=7", "scenario.terrain.size_m=0.4",
+                "scenario.terrain.tile_m=0.2", "scenario.settle_s=0.2"]
+        return out + (SHORT_TERRAIN_SEARCH if exp.search else [])
     out += SHORT_WALK
     if s.push_ramp is not None:
         out += ["scenario.push_ramp.start_s=1.6", "scenario.push_ramp.period_s=0.5"]

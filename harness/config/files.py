@@ -92,12 +92,23 @@ def sweep_points(exp: Experiment) -> list[dict[str, Any]]:
 
 
 def trial_data(data: dict, model: str, point: dict[str, Any]) -> dict:
-    """The config dict of one trial: one model, one sweep point, no search or sweep."""
+    """The config dict of one trial: one model, one sweep point, no search or sweep.
+    A point's table value is merged into the table at its key (see ``sweep``)."""
     data = {k: v for k, v in data.items() if k not in ("compare", "search", "sweep")}
     data["model"] = model
     for key, value in point.items():
+        if isinstance(value, dict):
+            value = _merge(get_key(data, key), value)
         data = set_key(data, key, value)
     return data
+
+
+def get_key(data: dict, key: str) -> dict:
+    """The table at the dotted ``key`` of ``data`` (empty if it has none)."""
+    node: Any = data
+    for part in key.split("."):
+        node = node.get(part, {}) if isinstance(node, dict) else {}
+    return node if isinstance(node, dict) else {}
 
 
 def check_trials(exp: Experiment, data: dict, source: str) -> None:

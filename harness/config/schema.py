@@ -667,7 +667,10 @@ class Experiment(Strict):
     robot: RobotConfig = RobotConfig()
     scenario: Scenario
     search: list[SearchConfig] = []
-    sweep: dict[str, list[Any]] = {}  # dotted key -> values; the grid is their product
+    # dotted key -> values; the grid is their product. A table as a value is merged
+    # into the table at its key, so one key can vary several settings together (an
+    # ablation: plant = [{}, {landing_compliance = false}, ...]).
+    sweep: dict[str, list[Any]] = {}
     recording: RecordingConfig = RecordingConfig()
 
     @model_validator(mode="before")

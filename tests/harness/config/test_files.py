@@ -119,3 +119,17 @@ def test_extends_refuses_a_cycle_and_a_missing_or_odd_base(tmp_path):
     path = write(tmp_path, "extends = 3\n" + MINIMAL)
     with pytest.raises(ConfigError, match="extends"):
         load_experiment(path)
+
+
+def test_a_table_in_a_sweep_merges_into_its_key():
+    from harness.config.files import sweep_points, trial_data
+    from harness.config.schema import Experiment
+
+    path = Path(__file__).resolve().parents[3] / "experiments/terrain_ablation.toml"
+    exp, data = load_experiment(path)
+    variants = [p["plant"] for p in sweep_points(exp)]
+    assert {} in variants and {"landing_compliance": False} in variants
+    trial = Experiment.model_validate(trial_data(data, "lipm", {"plant": {"force_difference":
+                                                                          False}}))
+    assert trial.plant.kind == "humanoid" and trial.plant.force_difference is False
+    assert trial.plant.landing_compliance is True  # the rest of the table stays
