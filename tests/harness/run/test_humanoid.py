@@ -114,3 +114,83 @@ def test_the_rigs_path_is_the_true_com_and_soles_every_cycle(short_trial):
 def test_duration_is_the_simulated_time_as_on_the_model_plant(short_trial):
     _, _, m = short_trial
     assert m["duration_s"] == pytest.approx(m["simulated_s"])
+
+
+# --- the foot stabilizers in the closed loop, on ground the plan does not know --------
+
+LEFT_SOLE = np.array([0.03, 0.0726, 0.0])  # the walk's first left footprint (world)
+
+
+def _add_box(monkeypatch, half: np.ndarray, centre: np.ndarray, R: np.ndarray,
+             floor_z: float = 0.0) -> None:
+    """Every trial's world gets a static box (the floor's contact), the floor at
+    ``floor_z``: ground the robot walks on blind."""
+    import mujoco
+
+    from harness.run import humanoid_setup
+    from walking.robot.rotations import matrix_to_quat
+
+    build = humanoid_setup.build_spec
+
+    def with_box(*args, **kwargs):
+        spec = build(*args, **kwargs)
+        floor = spec.geom("floor")
+        floor.pos = [0.0, 0.0, floor_z]
+        spec.worldbody.add_geom(name="block", type=mujoco.mjtGeom.mjGEOM_BOX, size=half,
+                                pos=centre, quat=matrix_to_quat(R), contype=floor.contype,
+                                conaffinity=floor.conaffinity, condim=floor.condim,
+                                friction=floor.friction)
+        return spec
+
+    monkeypatch.setattr(humanoid_setup, "build_spec", with_box)
+
+
+def _left_cop_errors(exp, tmp_path) -> tuple[dict, np.ndarray]:
+    """A trial's metrics and its left foot's CoP error (n, 2) [m] every cycle (NaN
+    in the air): the ankle F/T's CoP less the one the plan wants."""
+    from harness.log.reader import read_log
+
+    metrics = run_trial(exp, tmp_path).metrics
+    robot = read_log(tmp_path / "log.mcap", "/robot")
+    return metrics, np.array([np.asarray(e, float).reshape(2, 2)[0]
+                              for e in robot["cop_error_m"]])
+
+
+@pytest.mark.parametrize("slope_deg", [5.0, -5.0])
+def test_the_ankle_control_drives_the_cop_error_down_on_a_tilted_block(
+        monkeypatch, tmp_path, slope_deg):
+    from walking.robot.rotations import rot_y
+
+    R, half = rot_y(np.radians(slope_deg)), np.array([0.25, 0.1, 0.05])
+    _add_box(monkeypatch, half, LEFT_SOLE - R @ np.array([0.0, 0.0, half[2]]), R)
+    errors = {}
+    for on in (True, False):
+        exp, _ = load_experiment(ROOT / "experiments/walk_in_place.toml",
+                                 ["scenario.n_steps=20", "recording.visual=false",
+                                  f"plant.ankle_compliance={str(on).lower()}"])
+        metrics, e = _left_cop_errors(exp, tmp_path / str(on))
+        quarter = len(e) // 4
+        errors[on] = (np.nanmean(np.abs(e[:quarter, 0])), np.nanmean(np.abs(e[-quarter:, 0])),
+                      metrics["fell"])
+    first, last, fell = errors[True]
+    assert not fell
+    assert last < 0.8 * first and last < 0.02  # the sole's CoP comes back where planned
+    assert last < 0.5 * errors[False][1]  # and without the control it does not
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "issue #10, open: on the torque-level stack the three-mass framework falls a few "
+    "steps after a blind 25 mm step down (the LIPM walks it); the step-down's fall is "
+    "under investigation"))
+def test_a_blind_25_mm_step_down_is_walked_by_the_three_mass_framework(monkeypatch, tmp_path):
+    # the robot starts on a platform 25 mm above the floor whose edge is 0.35 m
+    # ahead; the plan's ground is flat, so the feet meet the step unannounced
+    drop, edge = 0.025, 0.35
+    _add_box(monkeypatch, np.array([1.0, 1.0, 0.5 * drop]),
+             np.array([edge - 1.0, 0.0, -0.5 * drop]), np.eye(3), floor_z=-drop)
+    exp, _ = load_experiment(ROOT / "experiments/walk_forward.toml",
+                             ["scenario.n_steps=10", "recording.enabled=false",
+                              "model=three_mass"])
+    m = run_trial(exp, tmp_path).metrics
+    assert m["fell"] is False, m["fall_reason"]
+    assert m["net_displacement_m"] > 0.8  # it walked down and on
