@@ -219,6 +219,7 @@ class HumanoidRig:
         IK reached every target exactly, and the servos' stiffness scales (nu,);
         the period's feed-forward torques go to ``self._torques``."""
         setup, dt, t = self.setup, self._dt, obs.time
+        planned = targets  # the framework's, before any stabilizer moves them
         loads = -obs.ankle_forces[:, 2]
         if self._adaptation is not None:  # the feet's ground, from the ankle F/T
             targets = self._adaptation.adapt(targets, loads, m.ankles[:, 2])
@@ -237,8 +238,8 @@ class HumanoidRig:
             obs.ankle_forces, obs.ankle_torques, m.ankles[:, 2])
         self.backend.set_stiffness(stiffness)
         ff = self._feedforward
-        self._torques = (ff.torques(targets, q[-1], tilt, share, cops, self.backend.damping)
-                         if ff is not None else None)
+        self._torques = (ff.torques(targets, q[-1], tilt, share, cops, self.backend.damping,
+                                    planned) if ff is not None else None)
         return targets, q, exact, stiffness
 
     def _record(self, obs: HumanoidObservation, m: Measurement, tel: Telemetry,

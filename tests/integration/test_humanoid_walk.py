@@ -122,8 +122,9 @@ def test_the_estimator_propagates_the_jerk_the_waist_executed(tmp_path, monkeypa
 
     monkeypatch.setattr(KalmanEstimator, "predict", spy_predict)
     monkeypatch.setattr(WaistFeetCommand, "command", spy_command)
+    # four waist targets a period: the cubic's third difference within one period
     trial(tmp_path, "walk_forward", f"model={model}", "scenario.n_steps=3",
-          "scenario.settle_s=0.2")
+          "scenario.settle_s=0.2", "plant.ik_substeps=4")
     h = 0.02 / len(waists[0])  # the substeps
     assert len(propagated) == len(waists)
     for k in range(1, len(waists) - 1):

@@ -142,11 +142,14 @@ class PlannedFeedforward:
         self.last = np.zeros(len(description.actuated))
 
     def torques(self, targets: PoseTargets, q: np.ndarray, waist_tilt: tuple[float, float],
-                shares: np.ndarray, cops: np.ndarray, damping: np.ndarray) -> np.ndarray:
+                shares: np.ndarray, cops: np.ndarray, damping: np.ndarray,
+                planned: PoseTargets | None = None) -> np.ndarray:
         """The period's feed-forward torques (n_joints,) [N m].
 
         Args:
-            targets: The period's waist and feet targets (plan frame).
+            targets: The period's waist and feet targets (plan frame), as commanded.
+            planned: The same before any stabilizer moved them (the framework's):
+                the motion whose rates are differentiated; default ``targets``.
             q: The joint targets at the period's end (n_joints,) [rad].
             waist_tilt: The waist's roll and pitch reference [rad].
             shares: The feet's shares of the ground force (2,).
@@ -158,8 +161,10 @@ class PlannedFeedforward:
         pose = self._commanded.update(targets.waist[-1], R, q)
         rates = ()
         if self.dynamic:
-            q_plan, _ = joint_targets(self.kinematics, targets, self.stand)
-            plan = self._plan.update(targets.waist[-1], rot_z(yaw), q_plan[-1])
+            planned = targets if planned is None else planned
+            q_plan, _ = joint_targets(self.kinematics, planned, self.stand)
+            plan = self._plan.update(planned.waist[-1], rot_z(float(planned.waist_yaw[-1])),
+                                     q_plan[-1])
             rates = (plan.base_velocity, plan.qd, plan.base_acceleration, plan.qdd)
         tau = self.inverse.torques(pose.waist, pose.waist_quat, pose.q, shares, cops, *rates)
         if self.dynamic:

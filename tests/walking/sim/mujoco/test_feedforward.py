@@ -111,3 +111,33 @@ def test_the_feed_forward_holds_the_standing_pose_without_sag():
         assert robot.fallen() is None
     assert errors[False] > 0.005  # the knees sag under the weight (half a degree)
     assert errors[True] < 0.1 * errors[False]
+
+
+def test_the_planned_rates_leave_the_stabilizers_offsets_out():
+    """A stabilizer's height offsets move the commanded feet but not the plan: the
+    dynamic feed-forward differentiates the plan only, so it stays the static one
+    (differentiating the feedback closed a loop that shook the standing robot)."""
+    from dataclasses import replace
+
+    from walking.robot.command import PoseTargets
+    from walking.sim.mujoco.feedforward import PlannedFeedforward
+
+    model = compile_model(COMAN)
+    stand = standing_pose(KIN)
+    soles = np.array([[[g.hip[0], g.hip[1], 0.0] for g in KIN.legs]])
+    plan = PoseTargets(np.array([0.02]), np.array([[0.0, 0.0, COMAN.stand_waist_height]]),
+                       np.zeros(1), soles + [0.0, 0.0, KIN.legs[0].ankle_to_sole],
+                       np.zeros((1, 2)), soles, np.zeros((1, 2)), np.zeros(1, bool),
+                       np.zeros(1, int))
+    cops = soles[0].copy()
+    damping = np.zeros(len(COMAN.actuated))
+    static = PlannedFeedforward(model, COMAN, KIN, stand, 0.02, dynamic=False)
+    dynamic = PlannedFeedforward(model, COMAN, KIN, stand, 0.02, dynamic=True)
+    for k, lift in enumerate([0.0, 0.004, -0.004, 0.004]):
+        ankles = plan.ankles.copy()
+        ankles[0, :, 2] += [lift, -lift]  # a force difference control's offsets
+        moved = replace(plan, ankles=ankles)
+        args = (stand, (0.0, 0.0), np.array([0.5, 0.5]), cops, damping)
+        np.testing.assert_allclose(dynamic.torques(moved, *args, planned=plan),
+                                   static.torques(moved, *args), atol=1e-9, err_msg=str(k))
+    assert np.abs(dynamic.torques(moved, *args) - static.torques(moved, *args)).max() > 1.0
