@@ -8,10 +8,10 @@ the files hold fixed:
 - pushes of 50 ms and 200 ms instead of 100 ms (forward and to the left, at the
   start of a single support on the left foot), and a 100 ms push a quarter of
   the way into a single support (t = 4.36 s), which no file uses;
-- five terrain seeds (10 to 14) per tile size that terrain.toml does not use.
+- ten terrain seeds (10 to 19) per tile size that terrain.toml does not use.
 
 Searches are coarser than the files' (their resolution is printed). Run from the
-repository root (about eight minutes on two cores):
+repository root (about ten minutes on two cores):
 
     python benchmarks/held_out.py            # prints one row per check and model
 """
@@ -61,8 +61,8 @@ CHECKS = [
       'direction = "x", recovery_s = 3.0}',
       _search("max_force_positive_n", "scenario.push.force_n", 0.0, 400.0, 10.0)],
      "max_force_positive_n"),
-    *[(f"terrain, tiles {tile} m, seeds 10-14", "terrain",
-       [f'sweep={{"scenario.terrain.tile_m" = [{tile}], seed = [10, 11, 12, 13, 14]}}'],
+    *[(f"terrain, tiles {tile} m, seeds 10-19", "terrain",
+       [f'sweep={{"scenario.terrain.tile_m" = [{tile}], seed = {list(range(10, 20))}}}'],
        "success_rate") for tile in (0.1, 0.2, 0.25)],
 ]
 
@@ -80,8 +80,8 @@ def main() -> None:
         for model in MODELS:
             if metric == "success_rate":
                 rows = [a for a in metrics["aggregates"] if a["model"] == model]
-                cells.append(f"{rows[0]['success_rate']:.0%} ({rows[0]['trials']} trials)"
-                             if rows else "-")
+                cells.append(f"{rows[0]['success_rate']:.0%} of {rows[0]['trials']}, "
+                             f"{rows[0]['distance_before_fall_m_mean']:.2f} m" if rows else "-")
                 continue
             result = next(r for r in metrics["results"] if r["model"] == model)
             value = result.get(metric)
