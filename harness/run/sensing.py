@@ -10,6 +10,7 @@ says otherwise.
 """
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -148,11 +149,14 @@ def sliding_speeds(obs: HumanoidObservation, cops: np.ndarray, height: float) ->
     in the F/T site frames, ``height`` above the sole; at the sole frame for a foot
     in the air)."""
     out = np.zeros(2)
-    for i in range(2):
-        R = obs.true_ft_rotations[i]
-        site = obs.true_ft_positions[i]
-        point = site + R @ np.array([*np.nan_to_num(cops[i]), -height])
-        v = obs.true_sole_velocities[i] + np.cross(obs.true_sole_angular_velocities[i],
-                                                   point - obs.true_sole_positions[i])
-        out[i] = float(np.linalg.norm(v[:2]))
+    local = np.nan_to_num(cops).tolist()
+    # the point's offset from the sole frame: site + R (cop, -height) - sole
+    offsets = (obs.true_ft_positions - obs.true_sole_positions
+               + np.einsum("fij,fj->fi", obs.true_ft_rotations,
+                           np.column_stack([local, [-height, -height]])))
+    for i, ((wx, wy, wz), (rx, ry, rz), (vx, vy, _)) in enumerate(zip(
+            obs.true_sole_angular_velocities.tolist(), offsets.tolist(),
+            obs.true_sole_velocities.tolist(), strict=True)):
+        # v + w x r, horizontal part
+        out[i] = math.hypot(vx + wy * rz - wz * ry, vy + wz * rx - wx * rz)
     return out

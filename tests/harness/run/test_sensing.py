@@ -88,3 +88,25 @@ def test_sole_corners_turn_and_move_with_each_foot():
     # right foot turned left by 90 deg: its forward is +y
     np.testing.assert_allclose(got[1], [[-0.05, 0.03], [-0.05, -0.17], [0.05, -0.17],
                                         [0.05, 0.03]], atol=1e-12)
+
+
+def test_sliding_speed_is_that_of_the_sole_point_under_the_cop():
+    from types import SimpleNamespace
+
+    from harness.run.sensing import sliding_speeds
+
+    height = 0.07
+    obs = SimpleNamespace(true_ft_rotations=np.stack([np.eye(3)] * 2),
+                          true_ft_positions=np.array([[0.0, 0.1, height], [0.0, -0.1, height]]),
+                          true_sole_positions=np.array([[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]]),
+                          true_sole_velocities=np.array([[0.3, 0.4, 0.0], [0.0, 0.0, 0.0]]),
+                          true_sole_angular_velocities=np.array([[0.0, 0.0, 0.0],
+                                                                 [0.0, 0.0, 2.0]]))
+    cops = np.array([[0.05, 0.0], [0.05, 0.0]])
+    # the left foot slides at 0.5 m/s; the right one turns about z through its sole
+    # frame, so its CoP 5 cm ahead moves sideways at 2 x 0.05 m/s
+    np.testing.assert_allclose(sliding_speeds(obs, cops, height), [0.5, 0.1])
+    # a foot rolling about its CoP does not slide there
+    obs.true_sole_velocities = np.array([[0.0, 0.0, 0.0], [0.0, 0.02, 0.0]])
+    obs.true_sole_angular_velocities = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -0.4]])
+    np.testing.assert_allclose(sliding_speeds(obs, cops, height), [0.0, 0.0], atol=1e-12)
