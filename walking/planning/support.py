@@ -1,5 +1,7 @@
 """Support polygons: foot rectangles, their convex hull, and per-plane ZMP boxes."""
 
+import math
+
 import numpy as np
 
 from walking.planning.footsteps import Footstep
@@ -57,12 +59,21 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
 
 def distance_outside(point: np.ndarray, hull: np.ndarray) -> float:
-    """Distance [m] from a point to a convex polygon (k, 2); 0 when inside."""
-    p = np.asarray(point, dtype=float)
-    edges = np.roll(hull, -1, axis=0) - hull
-    rel = p - hull
-    if np.all(edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0] >= 0):
+    """Distance [m] from a point to a convex polygon (k, 2); 0 when inside.
+
+    On floats: the polygons are a few corners, where numpy's per-call overhead
+    is most of the cost."""
+    px, py = (float(v) for v in point[:2])
+    corners = np.asarray(hull, dtype=float).tolist()
+    edges = [(bx - ax, by - ay)
+             for (ax, ay), (bx, by) in zip(corners, corners[1:] + corners[:1], strict=True)]
+    if all(ex * (py - ay) - ey * (px - ax) >= 0
+           for (ax, ay), (ex, ey) in zip(corners, edges, strict=True)):
         return 0.0
-    t = np.clip(np.sum(rel * edges, axis=1) / np.sum(edges * edges, axis=1), 0.0, 1.0)
-    nearest = hull + t[:, None] * edges
-    return float(np.min(np.linalg.norm(p - nearest, axis=1)))
+    best = math.inf
+    for (ax, ay), (ex, ey) in zip(corners, edges, strict=True):
+        rx, ry = px - ax, py - ay
+        t = min(max((rx * ex + ry * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+        dx, dy = px - (ax + t * ex), py - (ay + t * ey)
+        best = min(best, math.sqrt(dx * dx + dy * dy))
+    return best
