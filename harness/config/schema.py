@@ -227,9 +227,16 @@ class HumanoidConfig(Strict):
     feedforward: Literal["dynamics", "static", "none"] = "dynamics"
     # The ZMP by which the planned loads are shared between the feet and placed on
     # them (the feed-forward's loads, the foot stabilizers' wanted CoPs and shares):
-    # "mpc", the ZMP the MPC plans for the period's end (its feedback included);
-    # "reference", the plan's ZMP reference.
-    feedforward_zmp: Literal["mpc", "reference"] = "mpc"
+    # "reference", the plan's ZMP reference: the stabilizers' set points are the
+    # plan, and the MPC's feedback reaches the robot through the waist alone;
+    # "mpc", the ZMP the MPC plans for the period's end (its feedback included),
+    # which closes a second loop on the measured ZMP through the feet. Chosen on
+    # flat ground and off the Table 2 trials, the same for every model: with "mpc"
+    # the three-mass models fell a blind 25 mm step down (the LIPM walked it) and
+    # the prescribed one held 130 N on the push ramp; with "reference" every model
+    # walks the step down at two of three edge positions or more and holds 140 N,
+    # and on dev terrain seeds (1000-1009) both models go further.
+    feedforward_zmp: Literal["mpc", "reference"] = "reference"
     # Measure the masses and ZMP from true poses in the world frame instead of the
     # sensors in the plan frame (a diagnostic; the log records it).
     ground_truth_state: StrictBool = False

@@ -157,31 +157,28 @@ def _left_cop_errors(exp, tmp_path) -> tuple[dict, np.ndarray]:
 
 
 @pytest.mark.parametrize("slope_deg", [5.0, -5.0])
-def test_the_ankle_control_drives_the_cop_error_down_on_a_tilted_block(
+def test_the_ankle_control_drives_the_cop_error_toward_zero_on_a_tilted_block(
         monkeypatch, tmp_path, slope_deg):
+    # the robot stands with its left foot on a block pitched 5 degrees that the
+    # plan knows nothing of: the sole lands on its toe or heel edge
     from walking.robot.rotations import rot_y
 
     R, half = rot_y(np.radians(slope_deg)), np.array([0.25, 0.1, 0.05])
     _add_box(monkeypatch, half, LEFT_SOLE - R @ np.array([0.0, 0.0, half[2]]), R)
-    errors = {}
+    final = {}
     for on in (True, False):
         exp, _ = load_experiment(ROOT / "experiments/walk_in_place.toml",
-                                 ["scenario.n_steps=20", "recording.visual=false",
+                                 ["scenario.n_steps=0", "scenario.settle_s=4.0",
+                                  "recording.visual=false",
                                   f"plant.ankle_compliance={str(on).lower()}"])
         metrics, e = _left_cop_errors(exp, tmp_path / str(on))
-        quarter = len(e) // 4
-        errors[on] = (np.nanmean(np.abs(e[:quarter, 0])), np.nanmean(np.abs(e[-quarter:, 0])),
-                      metrics["fell"])
-    first, last, fell = errors[True]
-    assert not fell
-    assert last < 0.8 * first and last < 0.02  # the sole's CoP comes back where planned
-    assert last < 0.5 * errors[False][1]  # and without the control it does not
+        assert not metrics["fell"]
+        assert abs(e[0, 0]) > 0.05  # on its edge, half a sole from the planned CoP
+        final[on] = np.abs(e[-25:, 0]).mean()  # the last half second
+    assert final[True] < 0.01  # the control brings the CoP back where it is planned
+    assert final[False] > 0.03  # the impedance alone leaves it far off
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "issue #10, open: on the torque-level stack the three-mass framework falls a few "
-    "steps after a blind 25 mm step down (the LIPM walks it); the step-down's fall is "
-    "under investigation"))
 def test_a_blind_25_mm_step_down_is_walked_by_the_three_mass_framework(monkeypatch, tmp_path):
     # the robot starts on a platform 25 mm above the floor whose edge is 0.35 m
     # ahead; the plan's ground is flat, so the feet meet the step unannounced
