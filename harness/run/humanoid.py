@@ -36,6 +36,7 @@ from harness.run.humanoid_setup import (
     build_setup,
     failure_monitor,
     foot_stabilizer_settings,
+    terrain_settings,
 )
 from harness.run.metrics import TrialTrace
 from harness.run.sensing import Sensing, SoleCorners, ZmpComparison, sliding_speeds, sole_cops
@@ -167,7 +168,8 @@ class HumanoidRig:
                                                 setup.kinematics, setup.stand, dt,
                                                 p.feedforward == "dynamics")
                              if p.feedforward != "none" else None)
-        adaptation = TerrainAdaptation(plan) if p.terrain_adaptation else None
+        adaptation = (TerrainAdaptation(plan, terrain_settings(exp)) if p.terrain_adaptation
+                      else None)
         self._adaptation = adaptation
         self._feet = FootStabilizers(setup.kinematics, plan, setup.geometry.sole_offsets,
                                      foot_stabilizer_settings(exp, setup, dt), adaptation)

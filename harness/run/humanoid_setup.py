@@ -8,6 +8,7 @@ where its masses sit on the robot, ``walking.robot.mass_map.MassMap``) differs
 between the models.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import mujoco
@@ -27,6 +28,7 @@ from walking.robot.force_difference import ForceDifferenceSettings, gain_for
 from walking.robot.kinematics import RobotKinematics, kinematics
 from walking.robot.landing_compliance import LandingSettings
 from walking.robot.mass_map import BodyGeometry, MassMap
+from walking.robot.touchdown import TerrainSettings
 from walking.sim.mujoco.model import add_stand_keyframe, build_spec, check_joint_order
 from walking.sim.mujoco.statics import force_difference_stiffness
 from walking.sim.mujoco.summary import robot_summary, three_mass_model
@@ -157,26 +159,57 @@ def build_setup(exp: Experiment) -> HumanoidSetup:
                          decide_landing, mass_map, three_mass, plan, stand, terrain)
 
 
+def with_the_robot(exp: Experiment) -> dict[str, float]:
+    """What the stabilizers' figures are multiplied by on the experiment's robot.
+
+    The settings are COMAN's; on a robot ``robot.scale`` = s times as large (the
+    one scaling rule, ``walking.robot.scaling``) a figure scales by its dimensions
+    at the experiment's own timing, which does not scale (the gait, the control
+    period): forces (contact thresholds) by s^3 with the weight, torques and the
+    foot damping's D (torque per joint rate) by s^4 with the joints' strength,
+    lengths and speeds by s. Times, angles and fractions stay as they are.
+    """
+    s = exp.robot.scale
+    return {"force": s**3, "torque": s**4, "length": s}
+
+
+def _scale(settings: dict, k: dict[str, float], **dimensions: str) -> dict:
+    """``settings`` with each named figure multiplied by its dimension's factor."""
+    return {key: (value * k[dimensions[key]] if key in dimensions and value is not None
+                  else value) for key, value in settings.items()}
+
+
+def terrain_settings(exp: Experiment) -> TerrainSettings:
+    """The touchdown adaptation's settings on the experiment's robot."""
+    k = with_the_robot(exp)
+    return TerrainSettings(**_scale(dataclasses.asdict(TerrainSettings()), k,
+                                    contact_force_n="force", search_speed_mps="length",
+                                    search_depth_m="length"))
+
+
 def foot_stabilizer_settings(exp: Experiment, setup: HumanoidSetup, dt: float
                              ) -> FootStabilizerSettings:
-    """The foot stabilizers the plant config switches on, with their settings; the
-    force difference control's default gain by its rule (half the loop gain on the
-    standing robot's measured force-difference stiffness), the landing compliance's
-    longest hold by the gait's double support."""
-    p = exp.plant
+    """The foot stabilizers the plant config switches on, with their settings on
+    the experiment's robot (:func:`with_the_robot`); the force difference control's
+    default gain by its rule (half the loop gain on the standing robot's measured
+    force-difference stiffness), the landing compliance's longest hold by the
+    gait's double support."""
+    p, k = exp.plant, with_the_robot(exp)
     landing = None
     if p.landing_compliance:
-        ls = p.landing_compliance_settings.model_dump()
+        ls = _scale(p.landing_compliance_settings.model_dump(), k, contact_n="force")
         if ls["max_hold_s"] is None:
             ls["max_hold_s"] = exp.gait.double_support_s
         landing = LandingSettings(**ls)
     force = None
     if p.force_difference:
-        fd = p.force_difference_settings.model_dump()
+        fd = _scale(p.force_difference_settings.model_dump(), k, contact_n="force",
+                    max_m="length")
         if fd["gain_mpns"] is None:
             fd["gain_mpns"] = gain_for(force_difference_stiffness(setup.description), dt)
         force = ForceDifferenceSettings(**fd)
-    ankle = (ComplianceGains(**p.ankle_compliance_gains.model_dump())
+    ankle = (ComplianceGains(**_scale(p.ankle_compliance_gains.model_dump(), k,
+                                      contact_n="force", damping_nms="torque"))
              if p.ankle_compliance else None)
     return FootStabilizerSettings(landing=landing, force_difference=force, ankle=ankle)
 

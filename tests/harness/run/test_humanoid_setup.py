@@ -119,3 +119,23 @@ def test_view_without_a_display_says_so(monkeypatch):
     result = CliRunner().invoke(_app(), ["view", str(ROOT / "experiments/tracking.toml")])
     assert result.exit_code == 2
 
+
+
+def test_the_stabilizers_figures_scale_with_the_robot_by_their_dimensions():
+    from harness.run.humanoid_setup import foot_stabilizer_settings, terrain_settings
+
+    coman = experiment("walk_forward")
+    twice = experiment("walk_forward", "robot.scale=2.0",
+                       "plant.force_difference_settings.gain_mpns=1e-4")
+    base = foot_stabilizer_settings(coman.model_copy(update={"plant": coman.plant.model_copy(
+        update={"force_difference_settings": twice.plant.force_difference_settings})}),
+        None, 0.02)
+    big = foot_stabilizer_settings(twice, None, 0.02)
+    assert big.ankle.contact_n == 8 * base.ankle.contact_n  # a force: with the weight
+    assert big.ankle.damping_nms == 16 * base.ankle.damping_nms  # torque per joint rate
+    assert big.ankle.leak_s == base.ankle.leak_s  # the gait's timing does not scale
+    assert big.landing.contact_n == 8 * base.landing.contact_n
+    assert big.landing.hold_s == base.landing.hold_s
+    assert big.force_difference.max_m == 2 * base.force_difference.max_m
+    assert terrain_settings(twice).search_depth_m == 2 * terrain_settings(coman).search_depth_m
+    assert terrain_settings(coman) == type(terrain_settings(coman))()  # COMAN's own
