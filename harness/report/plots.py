@@ -58,6 +58,17 @@ def _legend(ax) -> None:
         ax.legend(fontsize="small", loc="best")
 
 
+def _save_plane(figure: Figure, ax, savefig: Path) -> Path:
+    """Finish a ground-plane plot (equal axes in metres, grid, legend) and save it."""
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.autoscale_view()
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    _legend(ax)
+    return _save(figure, savefig)
+
+
 def _figure_legend(figure: Figure) -> None:
     """One legend right of all the axes, each label once."""
     entries: dict[str, Any] = {}
@@ -171,13 +182,7 @@ def plot_plane(footsteps: Sequence[Foot], foot_size: tuple[float, float],
     for (name, point), marker in zip((marks or {}).items(), "o*^s", strict=False):
         ax.plot(*point, marker=marker, markersize=10, color="tab:orange", linestyle="none",
                 label=name)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.autoscale_view()
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(alpha=0.3)
-    _legend(ax)
-    return _save(figure, savefig)
+    return _save_plane(figure, ax, savefig)
 
 
 def _obstacle_patch(obstacle: Obstacle, label: str | None):
@@ -265,13 +270,7 @@ def plot_paths(paths: Mapping[str, PlanePath], savefig: Path,
                     color=MASS_COLORS[name], alpha=0.6, label=f"{name} foot ({label})")
         ax.plot(path.com[:, 0], path.com[:, 1], color="black",
                 linestyle=MODEL_STYLES[k % len(MODEL_STYLES)], label=f"COM ({label})")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.autoscale_view()
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(alpha=0.3)
-    _legend(ax)
-    return _save(figure, savefig)
+    return _save_plane(figure, ax, savefig)
 
 
 def plot_push_ramp(curves: Sequence[PushCurve], windows: Sequence[tuple[float, float, float]],

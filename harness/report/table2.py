@@ -301,10 +301,12 @@ def terrain_table(run: Run | None) -> pd.DataFrame | None:
     sole on an edge, a slipping foot, a joint at its torque limit)."""
     if run is None:
         return None
-    rows = []
+    rows, trials = [], {}
     for aggregate in run.metrics.get("aggregates", []):
-        tile = aggregate["point"].get("scenario.terrain.tile_m")
-        falls = [t for t in all_trials(run, aggregate["model"])
+        tile, model = aggregate["point"].get("scenario.terrain.tile_m"), aggregate["model"]
+        if model not in trials:  # each model's trials read once, not once per tile size
+            trials[model] = all_trials(run, model)
+        falls = [t for t in trials[model]
                  if t["point"].get("scenario.terrain.tile_m") == tile and t.get("fell")]
         feet = [t.get("fall_foot") for t in falls]
         row = {"tile_m": tile, "controller": aggregate["model"], "trials": aggregate["trials"],

@@ -39,7 +39,7 @@ from harness.run.humanoid_setup import (
     terrain_settings,
 )
 from harness.run.metrics import TrialTrace
-from harness.run.sensing import Sensing, SoleCorners, ZmpComparison, sliding_speeds, sole_cops
+from harness.run.sensing import Sensing, SoleCorners, ZmpComparison, sliding_speeds
 from harness.run.timing import (
     FRAMEWORK,
     NO_CLOCK,
@@ -287,7 +287,7 @@ class HumanoidRig:
                                >= SATURATION * self.setup.description.torque_limit))
         self._saturated_cycles += saturated > 0
         kin = self.setup.kinematics
-        foot_cops = sole_cops(obs, kin)
+        foot_cops = self._feet.cops  # measured this cycle by the foot stabilizers
         self._failures.add(t, tilt_of(waist_R), -obs.ankle_forces[:, 2], foot_cops,
                            sliding_speeds(obs, foot_cops, kin.ft_height), joint_torques)
         torques = self._torques

@@ -3,10 +3,9 @@
 :class:`Sensing` turns an observation into the framework's plan-frame
 measurements (joint encoders, IMU attitude, ankle F/T) and into plan-frame
 ground truth; :class:`ZmpComparison` gives each model's ZMP for the true motion
-beside the ankle sensors'; :class:`SoleCorners` the soles on the ground; :func:`sole_cops` and
-:func:`sliding_speeds` what the fall diagnosis watches. Ground
-truth feeds the log and the metrics only, unless ``plant.ground_truth_state``
-says otherwise.
+beside the ankle sensors'; :class:`SoleCorners` the soles on the ground;
+:func:`sliding_speeds` what the fall diagnosis watches. Ground truth feeds the log
+and the metrics only, unless ``plant.ground_truth_state`` says otherwise.
 """
 
 import dataclasses
@@ -18,9 +17,8 @@ from harness.run.humanoid_setup import HumanoidSetup
 from walking.models import GRAVITY, ThreeMassModel
 from walking.planning.gait import side_index
 from walking.robot.frames import Measurement, PlanFrame, measure, yaw_of
-from walking.robot.kinematics import RobotKinematics
 from walking.robot.rotations import quat_to_matrix
-from walking.robot.sensors import base_orientation_from_imu, foot_cop
+from walking.robot.sensors import base_orientation_from_imu
 from walking.sim.mujoco.humanoid import HumanoidObservation
 
 
@@ -132,16 +130,6 @@ class SoleCorners:
     def __call__(self, obs: HumanoidObservation) -> np.ndarray:
         R = obs.true_ft_rotations[:, :2, :2]  # (2, 2, 2)
         return obs.true_sole_positions[:, None, :2] + np.einsum("fij,fcj->fci", R, self._local)
-
-
-def sole_cops(obs: HumanoidObservation, kin: RobotKinematics) -> np.ndarray:
-    """Each loaded foot's centre of pressure (2, 2) [m] in its F/T site frame (NaN
-    for a foot in the air)."""
-    out = np.full((2, 2), np.nan)
-    for i in range(2):
-        if -obs.ankle_forces[i, 2] > kin.contact_threshold:
-            out[i] = foot_cop(obs.ankle_forces[i], obs.ankle_torques[i], kin.ft_height)[:2]
-    return out
 
 
 def sliding_speeds(obs: HumanoidObservation, cops: np.ndarray, height: float) -> np.ndarray:

@@ -75,6 +75,9 @@ class FootStabilizers:
                       if settings.ankle is not None else None)
         self._ankles, self._signs = kinematics.ankle_joints()
         self.stiffness = np.ones(kinematics.n_joints)
+        #: Each loaded foot's measured centre of pressure in its F/T site frame (2, 2)
+        #: [m] in the last period (NaN in the air).
+        self.cops = np.full((2, 2), np.nan)
         #: What the stabilizers did in the last period (arrays, for the log).
         self.telemetry: dict[str, np.ndarray | float] = {}
 
@@ -121,10 +124,10 @@ class FootStabilizers:
                                 self.sole_offsets)
         normal = -np.asarray(forces, dtype=float)[:, 2]
         loaded = normal > self.kinematics.contact_threshold
-        cop_error = np.full((2, 2), np.nan)
+        self.cops = np.full((2, 2), np.nan)
         for i in np.flatnonzero(loaded):
-            cop_error[i] = foot_cop(forces[i], torques[i], self.kinematics.ft_height)[:2] \
-                - wanted[i]
+            self.cops[i] = foot_cop(forces[i], torques[i], self.kinematics.ft_height)[:2]
+        cop_error = self.cops - wanted
         self.telemetry["cop_error_m"] = cop_error
         if self.landing is not None:
             leg0 = self.kinematics.legs[0]
