@@ -14,8 +14,13 @@ A plane may also decide where its swing foot lands (the three-mass model on a
 robot whose legs are bound to the feet, ``walking.control.landing``): one more
 decision ``D``, bounded by eq. (11)'s box, whose effect on the ZMP and on the
 swing mass depends only on how many samples remain to the landing. One QP per
-such count is built on first use and kept, so the landing costs no more per
-cycle than the rest.
+such count is built on first use and kept (a few per count: the first step's and
+the feet's differ), so the landing costs no more per cycle than the rest. Two
+decisions pose the same QP when their gains agree within :data:`SAME_LANDING_ATOL`,
+and the QP is then solved with the gains it was built from: from one step to the
+next the control clock's float noise moves them by 1e-15 to 1e-9 (on the model
+plant and on the humanoid), so an exact match never happened and every landing
+built (and factorised) a QP of its own.
 """
 
 import time
@@ -138,14 +143,23 @@ def _appended(a: np.ndarray, value: float) -> np.ndarray:
     return out
 
 
-def _equal(a: np.ndarray, b: np.ndarray) -> bool:
-    """``np.array_equal(a, b)`` for arrays, without its conversions."""
-    return a.shape == b.shape and bool((a == b).all())
+#: Two landing decisions pose the same QP when their gains (of order one, [m/m])
+#: agree within this: far below any physical effect (a nanometre per centimetre of
+#: landing correction), far above the float noise of the control clock.
+SAME_LANDING_ATOL = 1e-8
+
+#: At most this many landing QPs are kept per plane and sample count.
+LANDING_QPS_PER_COUNT = 4
+
+
+def _close(a: np.ndarray, b: np.ndarray) -> bool:
+    """Same shape and every element within :data:`SAME_LANDING_ATOL`."""
+    return a.shape == b.shape and float(np.abs(a - b).max()) <= SAME_LANDING_ATOL
 
 
 def _same_landing(a: LandingDecision, b: LandingDecision) -> bool:
     """Whether two landing decisions pose the same QP (its Hessian and rows)."""
-    return _equal(a.zmp_gain, b.zmp_gain) and _equal(a.leg_basis, b.leg_basis)
+    return _close(a.zmp_gain, b.zmp_gain) and _close(a.leg_basis, b.leg_basis)
 
 
 class WalkingMpc:
@@ -200,7 +214,9 @@ class WalkingMpc:
                          slack_linear_weight=s.slack_linear_weight)
         self._backends = [make_backend(s.solver, qp) for _ in range(2)]
         # (plane, samples to the landing) -> (decision, backend, QP structure)
-        self._landing_qps: dict[tuple[int, int], tuple[LandingDecision, object, QpStructure]] = {}
+        # per (plane, samples): the decisions whose QPs were built, with them
+        self._landing_qps: dict[tuple[int, int],
+                                list[tuple[LandingDecision, object, QpStructure]]] = {}
         self._landing_template: tuple[np.ndarray, ...] | None = None
         # With the ZMP the only output, its rows are Theta itself: the forced outputs
         # are the forced ZMP (the same product of the same matrix).
@@ -253,11 +269,11 @@ class WalkingMpc:
         if landing is None:
             backend = self._backends[plane]
         else:
-            backend = self._landing_backend(plane, landing)
-            gain = landing.zmp_gain
+            backend, posed = self._landing_backend(plane, landing)
+            gain = posed.zmp_gain  # the gains the QP was built from
             # the QP's rows and linear term with D's appended (np.append, preallocated)
             f = _appended(f, self._zmp_weight * gain @ (zmp_free - references.outputs[:, 0])
-                          + self._leg_weights @ np.sum(landing.leg_basis * landing.leg_free,
+                          + self._leg_weights @ np.sum(posed.leg_basis * landing.leg_free,
                                                        axis=1))
             lower = _appended(lower, landing.lower)
             upper = _appended(upper, landing.upper)
@@ -269,7 +285,7 @@ class WalkingMpc:
         forced = self._rows[: self._n_zmp_rows] @ z
         outputs = (free + (forced if self._outputs_are_zmp else pred.Theta @ z)).reshape(-1, p)
         if landing is not None:
-            moved = landing.zmp_gain * chosen
+            moved = gain * chosen
             forced = forced + moved
             outputs[:, self._zmp] += moved
         violation = np.maximum(forced - upper[: self._n_zmp_rows],
@@ -290,8 +306,10 @@ class WalkingMpc:
             landing=chosen,
         )
 
-    def _landing_backend(self, plane: int, landing: LandingDecision):
-        """The QP with the landing decision for this many samples to go (built once).
+    def _landing_backend(self, plane: int, landing: LandingDecision
+                         ) -> tuple[object, LandingDecision]:
+        """The QP with the landing decision for this many samples to go (built once
+        per gains, :func:`_same_landing`), and the decision it was built from.
 
         The decision vector is the jerk moves and ``D``. ``D`` adds its column to
         the ZMP rows, the legs' weighted deviations from their references, and one
@@ -299,17 +317,16 @@ class WalkingMpc:
         """
         if self.model.output_names != ("zmp",):
             raise SolverError("a landing decision needs a model whose only output is the ZMP")
-        key = (plane, landing.samples)
-        cached = self._landing_qps.get(key)
-        if cached is not None and _same_landing(cached[0], landing):
-            return cached[1]
+        kept = self._landing_qps.setdefault((plane, landing.samples), [])
+        for posed, backend, _ in kept:
+            if _same_landing(posed, landing):
+                return backend, posed
         s, w = self.settings, self.settings.weights
-        other = self._landing_qps.get((1 - plane, landing.samples))
-        if other is not None and _same_landing(other[0], landing):  # the other plane's
-            qp = other[2]  # QP, built from the same gains (both planes share them)
-            backend = make_backend(s.solver, qp)
-            self._landing_qps[key] = (landing, backend, qp)
-            return backend
+        for posed, _, qp in self._landing_qps.get((1 - plane, landing.samples), ()):
+            if _same_landing(posed, landing):  # the other plane's QP, built from the
+                backend = make_backend(s.solver, qp)  # same gains (both planes share them)
+                self._keep(kept, (posed, backend, qp))
+                return backend, posed
         g, b = landing.zmp_gain, landing.leg_basis
         theta = self._rows[: self._n_zmp_rows]  # the ZMP rows, (N_p, N_c m)
         n = theta.shape[1]
@@ -331,5 +348,11 @@ class WalkingMpc:
         qp = QpStructure(H=H, A=rows, soft=soft, slack_weight=s.slack_weight,
                          slack_linear_weight=s.slack_linear_weight)
         backend = make_backend(s.solver, qp)
-        self._landing_qps[key] = (landing, backend, qp)
-        return backend
+        self._keep(kept, (landing, backend, qp))
+        return backend, landing
+
+    @staticmethod
+    def _keep(kept: list, entry: tuple) -> None:
+        """Keep a built landing QP, the oldest dropped past the limit."""
+        kept.append(entry)
+        del kept[:-LANDING_QPS_PER_COUNT]

@@ -172,3 +172,44 @@ def test_planes_keep_separate_problems():
     alone = WalkingMpc(model, DT, MpcSettings(horizon=30, control_moves=6)).solve(1, x_b, r)
     mpc.solve(0, x_a, r)
     np.testing.assert_allclose(mpc.solve(1, x_b, r).jerks, alone.jerks, rtol=1e-9, atol=1e-9)
+
+
+def _landing(gain_scale: float = 1.0, noise: float = 0.0, samples: int = 5, horizon: int = 16):
+    """A landing decision whose gains ramp up to the landing (an arbitrary, fixed shape)."""
+    from walking.control.landing import LandingDecision
+
+    s = np.clip(np.arange(1, horizon + 1) / samples, 0.0, 1.0)
+    gain = gain_scale * s**3 * (10 - 15 * s + 6 * s**2) + noise
+    legs = 0.5 * np.stack([np.zeros(horizon), s]) + noise
+    return LandingDecision(samples=samples, zmp_gain=gain, leg_basis=legs,
+                           leg_free=np.zeros((2, horizon)), lower=-0.05, upper=0.05)
+
+
+def test_a_landing_qp_is_built_once_per_gains_and_float_noise_reuses_it(monkeypatch):
+    """The clock's float noise moves the landing gains by 1e-15 to 1e-9 from step to
+    step: that must reuse the QP built for the count (solved with its own gains),
+    and gains that really differ must build their own."""
+    import walking.control.mpc as mpc_module
+    from walking.models import BoundThreeMass, LegBinding
+
+    model = BoundThreeMass(LegBinding(
+        leg_masses=np.array([6.42, 6.42]), leg_heights=np.array([0.276, 0.276]),
+        torso_mass=18.62, torso_height=0.670, leg_com_offsets=np.zeros((2, 2)),
+        hips=np.array([[0.0, 0.07], [0.0, -0.07]]), torso_offset=np.zeros(2),
+        sole_offsets=np.zeros((2, 2))))
+    mpc = WalkingMpc(model, DT, MpcSettings(horizon=16, control_moves=8, weights=WEIGHTS))
+    built = []
+    make = mpc_module.make_backend
+    monkeypatch.setattr(mpc_module, "make_backend",
+                        lambda *a: built.append(1) or make(*a))
+    refs = _references(model, 16, zmp_ref=0.02)
+    x0 = np.zeros(model.state_dim)
+    first = mpc.solve(0, x0, refs, _landing())
+    again = mpc.solve(0, x0, refs, _landing(noise=1e-10))
+    assert len(built) == 1
+    assert again.landing == first.landing
+    np.testing.assert_array_equal(again.jerks, first.jerks)
+    other = mpc.solve(0, x0, refs, _landing(gain_scale=0.5))
+    assert len(built) == 2 and other.landing != first.landing
+    mpc.solve(0, x0, refs, _landing())  # both stay kept
+    assert len(built) == 2
