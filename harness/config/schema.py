@@ -237,6 +237,12 @@ class HumanoidConfig(Strict):
     # walks the step down at two of three edge positions or more and holds 140 N,
     # and on dev terrain seeds (1000-1009) both models go further.
     feedforward_zmp: Literal["mpc", "reference"] = "reference"
+    # Whole-body balance feedback (walking.robot.balance): that ZMP moves by dcm_gain
+    # times the waist's DCM error (measured less commanded, plan frame). The rule
+    # that sets it: 1, the smallest gain that stops a DCM error from diverging (the
+    # LIPM's e_dot = omega (1 - gain) e); 0 is off. Checked on flat ground and dev
+    # terrain seeds (1005-1014), never on Table 2 trials.
+    dcm_gain: NonNegativeFloat = 1.0
     # Measure the masses and ZMP from true poses in the world frame instead of the
     # sensors in the plan frame (a diagnostic; the log records it).
     ground_truth_state: StrictBool = False

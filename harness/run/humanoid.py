@@ -9,7 +9,8 @@ IMU attitude, ankle F/T) give the mass positions and the ZMP in the plan frame
 (:mod:`harness.run.sensing`); the framework runs the state machine, planner,
 estimator and MPC; its command strategy turns the model's solution into waist
 and feet targets at ``plant.ik_substeps`` instants; the shared stabilizers
-(touchdown adaptation, IMU torso tilt, and the foot stabilizers from the ankle
+(touchdown adaptation, IMU torso tilt, the DCM feedback that moves the wanted ZMP
+with the waist's measured lag or lead, and the foot stabilizers from the ankle
 F/T: landing compliance, force difference control, foot damping) adjust them and
 the IK turns them into joint targets. Each joint is torque controlled inside
 MuJoCo at the physics rate (:meth:`HumanoidRig.step`): an impedance about its
@@ -58,6 +59,7 @@ from walking.planning.circuit import Circuit, PlanToWorld
 from walking.planning.footsteps import start_point
 from walking.planning.gait import GaitPlan
 from walking.planning.support import distance_outside
+from walking.robot.balance import DcmFeedback
 from walking.robot.command import PoseTargets, WaistFeetCommand
 from walking.robot.foot_stabilizers import FootStabilizers
 from walking.robot.frames import Measurement, PlanFrame, yaw_of
@@ -174,6 +176,7 @@ class HumanoidRig:
         self._feet = FootStabilizers(setup.kinematics, plan, setup.geometry.sole_offsets,
                                      foot_stabilizer_settings(exp, setup, dt), adaptation)
         self._failures = failure_monitor(setup, dt)
+        self._balance = DcmFeedback(plan.omega, p.dcm_gain, dt)
         self._mpc_zmp = p.feedforward_zmp == "mpc"
         self._torques: np.ndarray | None = None
         self._saturated_cycles = 0
@@ -227,9 +230,12 @@ class HumanoidRig:
             targets = self._adaptation.adapt(targets, loads, m.ankles[:, 2])
         j = len(targets.times) // 2  # the period's middle substep
         # the feet's shares of the load and their centres of pressure, by the ZMP
-        # the MPC plans (its feedback included) or the plan's reference
-        share, cops = targets.support_loads(
-            j, tel.predicted_outputs[:, 0, self._zmp_row] if self._mpc_zmp else None)
+        # the MPC plans (its feedback included) or the plan's reference, moved by
+        # the waist's DCM error (the whole-body balance feedback)
+        wanted = (tel.predicted_outputs[:, 0, self._zmp_row] if self._mpc_zmp
+                  else targets.zmp[j])
+        wanted = wanted + self._balance.update(m.waist[:2], planned.waist[-1, :2])
+        share, cops = targets.support_loads(j, wanted)
         targets = self._feet.adjust_targets(targets, share, loads, dt)
         roll, pitch = roll_pitch(m.waist_rotation)
         gain = self.exp.plant.tilt_gain
@@ -312,7 +318,8 @@ class HumanoidRig:
             "joint_torques": joint_torques, "saturated_joints": saturated,
             "feedforward_torques": (torques if torques is not None
                                     else np.zeros(len(joint_torques))),
-            "stiffness_scale": stiffness, **self._feet.telemetry,
+            "stiffness_scale": stiffness, "zmp_wanted_shift_m": self._balance.shift,
+            **self._feet.telemetry,
         }, models)
         self.clock.mark(RECORDING)
         log.visuals(t, self.backend.data, support, world_zmp, obs.push_force)
