@@ -61,7 +61,7 @@ from walking.planning.support import distance_outside
 from walking.robot.command import PoseTargets, WaistFeetCommand
 from walking.robot.foot_stabilizers import FootStabilizers
 from walking.robot.frames import Measurement, PlanFrame, yaw_of
-from walking.robot.ik import joint_targets, roll_pitch
+from walking.robot.ik import joint_targets_of, roll_pitch
 from walking.robot.rotations import quat_to_matrix
 from walking.robot.sensors import measured_zmp, tilt_of
 from walking.robot.touchdown import TerrainAdaptation
@@ -234,14 +234,18 @@ class HumanoidRig:
         roll, pitch = roll_pitch(m.waist_rotation)
         gain = self.exp.plant.tilt_gain
         tilt = (-gain * roll, -gain * pitch)
-        q, exact = joint_targets(setup.kinematics, targets, setup.stand, tilt)
+        ff = self._feedforward
+        # the feed-forward's IK of the plan (no tilt) batched with the targets'
+        poses = [(targets, tilt)] + ([(planned, (0.0, 0.0))] if ff is not None and ff.dynamic
+                                     else [])
+        (q, exact), *plan = joint_targets_of(setup.kinematics, poses, setup.stand)
         q, stiffness = self._feet.adjust_joints(
             t, dt, q, targets, cops, obs.joint_positions, m.waist_rotation,
             obs.ankle_forces, obs.ankle_torques, m.ankles[:, 2])
         self.backend.set_stiffness(stiffness)
-        ff = self._feedforward
         self._torques = (ff.torques(targets, q[-1], tilt, share, cops, self.backend.damping,
-                                    planned) if ff is not None else None)
+                                    planned, plan[0][0][-1] if plan else None)
+                         if ff is not None else None)
         return targets, q, exact, stiffness
 
     def _record(self, obs: HumanoidObservation, m: Measurement, tel: Telemetry,

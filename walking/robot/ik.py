@@ -12,7 +12,7 @@ trial can log it.
 import numpy as np
 
 from walking.robot.command import PoseTargets
-from walking.robot.kinematics import RobotKinematics, rotations, solve_leg, solve_targets
+from walking.robot.kinematics import RobotKinematics, rotations, solve_targets
 from walking.robot.rotations import rot_x, rot_y, rot_z
 
 
@@ -39,27 +39,38 @@ def joint_targets(kin: RobotKinematics, targets: PoseTargets, base: np.ndarray,
         waist_tilt: Waist roll and pitch reference [rad] in its heading frame
             (feet stay flat and where the targets put them).
     """
-    k = targets.times.size
-    q = np.tile(np.asarray(base, dtype=float), (k, 1))
-    tilt = rot_y(waist_tilt[1]) @ rot_x(waist_tilt[0])
-    if k == 1:  # one substep: the plain products cost less than batching them
-        R_w = rot_z(targets.waist_yaw[0]) @ tilt
-        exact = True
-        for i, leg in enumerate(kin.legs):
-            relative = R_w.T @ (targets.ankles[0, i] - targets.waist[0])
-            foot = R_w.T @ rot_z(targets.foot_yaws[0, i])
-            sol = solve_leg(leg, relative, foot_rotation=foot)
-            q[0, leg.indices] = sol.q
-            exact = exact and sol.reachable and not sol.clipped
-        return q, exact
-    R_w = np.matmul(rotations(2, targets.waist_yaw), tilt)  # rot_z(yaw_j) @ tilt
-    R_wT = np.swapaxes(R_w, 1, 2)[:, None]  # (k, 1, 3, 3), for both legs
-    relative = np.matmul(R_wT, (targets.ankles - targets.waist[:, None])[..., None])[..., 0]
-    feet = np.matmul(R_wT, rotations(2, targets.foot_yaws))  # (k, leg, 3, 3)
-    legs = kin.legs
+    return joint_targets_of(kin, [(targets, waist_tilt)], base)[0]
+
+
+def joint_targets_of(kin: RobotKinematics,
+                     poses: list[tuple[PoseTargets, tuple[float, float]]], base: np.ndarray
+                     ) -> list[tuple[np.ndarray, bool]]:
+    """:func:`joint_targets` of several sets of targets, each with its waist tilt,
+    bit for bit, in one batched solve (one call of the closed form's numpy glue
+    instead of one per set): per set, the joint targets (k, n_joints) [rad] and
+    whether all were exact."""
+    sizes = [targets.times.size for targets, _ in poses]
+    tilts = [rot_y(tilt[1]) @ rot_x(tilt[0]) for _, tilt in poses]
+    yaws = np.concatenate([targets.waist_yaw for targets, _ in poses])
+    # rot_z(yaw_j) @ the tilt of its set
+    R_w = np.matmul(rotations(2, yaws), np.repeat(np.stack(tilts), sizes, axis=0))
+    waist = np.concatenate([targets.waist for targets, _ in poses])
+    ankles = np.concatenate([targets.ankles for targets, _ in poses])
+    foot_yaws = np.concatenate([targets.foot_yaws for targets, _ in poses])
+    R_wT = np.swapaxes(R_w, 1, 2)[:, None]  # (K, 1, 3, 3), for both legs
+    relative = np.matmul(R_wT, (ankles - waist[:, None])[..., None])[..., 0]
+    feet = np.matmul(R_wT, rotations(2, foot_yaws))  # (K, leg, 3, 3)
+    legs, n = kin.legs, len(yaws)
     angles, clipped, reachable = solve_targets(
-        [legs[i] for i in range(len(legs)) for _ in range(k)],
+        [legs[i] for i in range(len(legs)) for _ in range(n)],
         np.swapaxes(relative, 0, 1).reshape(-1, 3), np.swapaxes(feet, 0, 1).reshape(-1, 3, 3))
-    for i, leg in enumerate(legs):
-        q[:, leg.indices] = angles[i * k:(i + 1) * k]
-    return q, bool(np.all(reachable & ~clipped))
+    angles = angles.reshape(len(legs), n, 6)
+    exact = (reachable & ~clipped).reshape(len(legs), n)
+    out, start = [], 0
+    for k in sizes:
+        q = np.tile(np.asarray(base, dtype=float), (k, 1))
+        for i, leg in enumerate(legs):
+            q[:, leg.indices] = angles[i, start:start + k]
+        out.append((q, bool(np.all(exact[:, start:start + k]))))
+        start += k
+    return out

@@ -5,7 +5,7 @@ import pytest
 
 from walking.robot.command import PoseTargets
 from walking.robot.description import load_description
-from walking.robot.ik import joint_targets, roll_pitch
+from walking.robot.ik import joint_targets, joint_targets_of, roll_pitch
 from walking.robot.kinematics import kinematics, leg_fk, solve_leg, standing_pose
 from walking.robot.rotations import rot_x, rot_y, rot_z
 
@@ -158,3 +158,13 @@ def test_roll_pitch_inverts_z_y_x_euler_angles_at_any_heading():
         got = roll_pitch(rot_z(yaw) @ rot_y(pitch) @ rot_x(roll))
         np.testing.assert_allclose(got, (roll, pitch), atol=1e-12)
     assert roll_pitch(rot_y(np.pi / 2))[1] == pytest.approx(np.pi / 2)  # no NaN at the pole
+
+
+def test_joint_targets_of_several_sets_are_each_sets_joint_targets():
+    rng, base = np.random.default_rng(8), standing_pose(KIN)
+    for sizes in ([1, 1], [3, 1, 2]):
+        poses = [(_targets(rng, k, 0.05), tuple(rng.normal(0.0, 0.05, 2))) for k in sizes]
+        for (q, exact), (targets, tilt) in zip(joint_targets_of(KIN, poses, base), poses,
+                                               strict=True):
+            q_one, exact_one = joint_targets(KIN, targets, base, tilt)
+            assert q.tobytes() == q_one.tobytes() and exact == exact_one

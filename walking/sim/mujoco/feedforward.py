@@ -143,13 +143,18 @@ class PlannedFeedforward:
 
     def torques(self, targets: PoseTargets, q: np.ndarray, waist_tilt: tuple[float, float],
                 shares: np.ndarray, cops: np.ndarray, damping: np.ndarray,
-                planned: PoseTargets | None = None) -> np.ndarray:
+                planned: PoseTargets | None = None,
+                planned_q: np.ndarray | None = None) -> np.ndarray:
         """The period's feed-forward torques (n_joints,) [N m].
 
         Args:
             targets: The period's waist and feet targets (plan frame), as commanded.
             planned: The same before any stabilizer moved them (the framework's):
                 the motion whose rates are differentiated; default ``targets``.
+            planned_q: Its joint targets at the period's end (n_joints,) [rad],
+                ``joint_targets(kinematics, planned, stand)``'s last row, where the
+                caller solved them with its own IK (``joint_targets_of``); default
+                solved here.
             q: The joint targets at the period's end (n_joints,) [rad].
             waist_tilt: The waist's roll and pitch reference [rad].
             shares: The feet's shares of the ground force (2,).
@@ -162,9 +167,10 @@ class PlannedFeedforward:
         rates = ()
         if self.dynamic:
             planned = targets if planned is None else planned
-            q_plan, _ = joint_targets(self.kinematics, planned, self.stand)
+            if planned_q is None:
+                planned_q = joint_targets(self.kinematics, planned, self.stand)[0][-1]
             plan = self._plan.update(planned.waist[-1], rot_z(float(planned.waist_yaw[-1])),
-                                     q_plan[-1])
+                                     planned_q)
             rates = (plan.base_velocity, plan.qd, plan.base_acceleration, plan.qdd)
         tau = self.inverse.torques(pose.waist, pose.waist_quat, pose.q, shares, cops, *rates)
         if self.dynamic:

@@ -141,3 +141,25 @@ def test_the_planned_rates_leave_the_stabilizers_offsets_out():
         np.testing.assert_allclose(dynamic.torques(moved, *args, planned=plan),
                                    static.torques(moved, *args), atol=1e-9, err_msg=str(k))
     assert np.abs(dynamic.torques(moved, *args) - static.torques(moved, *args)).max() > 1.0
+
+
+def test_the_plans_joint_targets_from_the_caller_give_the_same_torques():
+    """``planned_q`` (the caller's batched IK of the plan) is the IK it would solve."""
+    from walking.robot.command import PoseTargets
+    from walking.robot.ik import joint_targets
+    from walking.sim.mujoco.feedforward import PlannedFeedforward
+
+    model = compile_model(COMAN)
+    stand = standing_pose(KIN)
+    soles = np.array([[[g.hip[0], g.hip[1], 0.0] for g in KIN.legs]])
+    feeds = [PlannedFeedforward(model, COMAN, KIN, stand, 0.02) for _ in range(2)]
+    for k, dx in enumerate([0.0, 0.003, 0.007]):
+        plan = PoseTargets(np.array([0.02 * (k + 1)]),
+                           np.array([[dx, 0.0, COMAN.stand_waist_height]]), np.zeros(1),
+                           soles + [0.0, 0.0, KIN.legs[0].ankle_to_sole], np.zeros((1, 2)),
+                           soles, np.zeros((1, 2)), np.zeros(1, bool), np.zeros(1, int))
+        args = (stand, (0.01, 0.0), np.array([0.5, 0.5]), soles[0].copy(),
+                np.ones(len(COMAN.actuated)))
+        q_plan = joint_targets(KIN, plan, stand)[0][-1]
+        assert (feeds[0].torques(plan, *args, planned=plan).tobytes()
+                == feeds[1].torques(plan, *args, planned=plan, planned_q=q_plan).tobytes())
