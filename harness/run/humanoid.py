@@ -293,7 +293,7 @@ class HumanoidRig:
         kin = self.setup.kinematics
         foot_cops = self._feet.cops  # measured this cycle by the foot stabilizers
         self._failures.add(t, tilt_of(waist_R), -obs.ankle_forces[:, 2], foot_cops,
-                           sliding_speeds(obs, foot_cops, kin.ft_height), joint_torques)
+                           lambda: sliding_speeds(obs, foot_cops, kin.ft_height), joint_torques)
         torques = self._torques
         self.clock.mark(TRUTH)
         log.cycle(tel, {

@@ -23,6 +23,7 @@ Numpy only; per-foot arrays are (left, right).
 """
 
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,20 +73,27 @@ class FailureMonitor:
         self._rows: deque = deque(maxlen=int(round(4.0 / dt)) + 1)
 
     def add(self, t: float, tilt: float, normal_forces: np.ndarray, cops: np.ndarray,
-            sole_speeds: np.ndarray, joint_torques: np.ndarray) -> None:
+            sole_speeds: np.ndarray | Callable[[], np.ndarray],
+            joint_torques: np.ndarray) -> None:
         """One period: time [s], waist tilt [rad], the feet's normal forces (2,) [N],
         their centres of pressure (2, 2) [m] in the F/T site frames (NaN if not
-        loaded), their true sliding speeds (2,) [m/s] and the joint torques (n,) [N m]."""
+        loaded), their true sliding speeds (2,) [m/s] (or a function that gives them,
+        called only for the periods a diagnosis looks at) and the joint torques (n,)
+        [N m]. Kept as given: :meth:`diagnose` judges the periods it looks at."""
+        self._rows.append((t, tilt, np.asarray(normal_forces, dtype=float),
+                           np.array(cops, dtype=float), sole_speeds, joint_torques))
+
+    def _flags(self, row: tuple) -> tuple[np.ndarray, np.ndarray, bool]:
+        """One period's edge contacts (2,), slips (2,) and torque saturation."""
         st = self.settings
-        cops = np.asarray(cops, dtype=float)
-        normal = np.asarray(normal_forces, dtype=float)
+        _, _, normal, cops, speeds, torques = row
+        speeds = speeds() if callable(speeds) else speeds
         loaded = normal >= st.edge_load * self.weight
         with np.errstate(invalid="ignore"):
             border = np.any((cops < self.lower + st.border_m)
                             | (cops > self.upper - st.border_m), axis=1)
-        self._rows.append((t, tilt, normal, loaded & border,
-                           loaded & (np.asarray(sole_speeds) > st.slip_mps),
-                           bool(np.any(np.abs(joint_torques) >= st.saturation * self.limit))))
+        return (loaded & border, loaded & (np.asarray(speeds) > st.slip_mps),
+                bool(np.any(np.abs(torques) >= st.saturation * self.limit)))
 
     def diagnose(self, fall_time: float) -> dict:
         """The fall's diagnosis (see the module docstring): ``onset_s``, ``foot``,
@@ -100,12 +108,13 @@ class FailureMonitor:
         load = np.sum([r[2] for r in window], axis=0)
         share = load / max(load.sum(), 1e-9)
         foot = "left" if share[0] >= 2 / 3 else "right" if share[1] >= 2 / 3 else "both"
-        edge = np.array([r[3] for r in window])
+        judged = [self._flags(r) for r in window]
+        edge = np.array([f[0] for f in judged])
         run = np.zeros(2, dtype=int)
         edge_contact = False
         for flags in edge:
             run = np.where(flags, run + 1, 0)
             edge_contact = edge_contact or bool(np.any(run >= st.edge_cycles))
         return {"onset_s": float(onset), "foot": foot, "edge_contact": edge_contact,
-                "slip": bool(np.any([r[4] for r in window])),
-                "torque_saturation": bool(any(r[5] for r in window))}
+                "slip": bool(np.any([f[1] for f in judged])),
+                "torque_saturation": bool(any(f[2] for f in judged))}

@@ -44,3 +44,18 @@ def test_a_single_period_on_the_border_is_no_edge():
         cop = np.array([[0.125 if k == 10 else 0.0, 0.0], [0.0, 0.0]])
         m.add(k * DT, 0.0, [W, 0.0], cop, [0.0, 0.0], np.zeros(23))
     assert not m.diagnose(19 * DT)["edge_contact"]
+
+
+def test_sliding_speeds_given_as_functions_are_called_for_the_window_only():
+    eager, lazy, calls = monitor(), monitor(), []
+
+    def speeds(k):
+        calls.append(k)
+        return np.array([0.1 if k == 45 else 0.0, 0.0])
+
+    for k in range(50):
+        eager.add(k * DT, 0.0, [W, 0.0], np.zeros((2, 2)), speeds(k), np.zeros(23))
+        lazy.add(k * DT, 0.0, [W, 0.0], np.zeros((2, 2)), lambda k=k: speeds(k), np.zeros(23))
+    calls.clear()
+    assert lazy.diagnose(49 * DT) == eager.diagnose(49 * DT)
+    assert calls == list(range(24, 50))  # the half second before the fall
