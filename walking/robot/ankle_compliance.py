@@ -70,10 +70,14 @@ def torque_errors(forces: np.ndarray, torques: np.ndarray, points: np.ndarray,
     """
     f_g = -np.asarray(forces, dtype=float)
     t_g = -np.asarray(torques, dtype=float)
-    p = np.concatenate([np.asarray(points, dtype=float),
-                        np.full((len(f_g), 1), -height)], axis=1)
-    about = t_g - np.cross(p, f_g)  # torque about p: t_site + (site - p) x f
-    return about[:, :2], f_g[:, 2]
+    z = -height
+    # torque about p = (x, y, z): t_site + (site - p) x f, the x and y of np.cross's
+    # products and differences, on floats
+    about = [(tx - (y * fz - z * fy), ty - (z * fx - x * fz))
+             for (fx, fy, fz), (tx, ty, _), (x, y) in zip(
+                 f_g.tolist(), t_g.tolist(), np.asarray(points, dtype=float).tolist(),
+                 strict=True)]
+    return np.array(about).reshape(-1, 2), f_g[:, 2]
 
 
 def planned_points(cops: np.ndarray, soles: np.ndarray, foot_yaws: np.ndarray,

@@ -81,3 +81,16 @@ def test_planned_points_in_the_foot_frame():
     p = planned_points(cops, soles, np.array([np.pi / 2, 0.0]), offsets)
     # a 90 degree heading: the plan's +y is the foot's +x
     np.testing.assert_allclose(p, [[0.05, 0.0], [0.03, 0.0]], atol=1e-12)
+
+
+def test_torque_errors_are_the_cross_products_bit_for_bit():
+    """The float arithmetic is np.cross's, rounding included."""
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        forces, torques = rng.normal(0.0, 100.0, (2, 3)), rng.normal(0.0, 5.0, (2, 3))
+        points, height = rng.normal(0.0, 0.05, (2, 2)), rng.uniform(0.01, 0.1)
+        p = np.concatenate([points, np.full((2, 1), -height)], axis=1)
+        about = -torques - np.cross(p, -forces)
+        got, normal = torque_errors(forces, torques, points, height)
+        assert got.tobytes() == about[:, :2].tobytes()
+        assert normal.tobytes() == (-forces[:, 2]).tobytes()
