@@ -31,15 +31,20 @@ class Sensing:
         self._masses = np.array([*setup.summary["leg_masses"], setup.summary["torso_mass"]])
         self._lipm = setup.controller.mass_names == ("com",)
         self._last_zmp: np.ndarray | None = None
+        self._support: tuple = (None, None)  # the last support footstep and its answer
 
     def planned_support(self, t: float) -> tuple[int, np.ndarray, float]:
-        """Support foot at ``t``, its planned ankle (3,) and heading."""
-        phase = self.setup.plan.phase_at(t)
-        foot = phase.stance
+        """Support foot at ``t``, its planned ankle (3,) and heading (kept while the
+        support footstep stays the same)."""
+        foot = self.setup.plan.phase_at(t).stance
+        if foot == self._support[0]:
+            return self._support[1]
         sole = np.array([foot.x, foot.y, 0.0])
         ankle = self.setup.geometry.ankles_of_soles(
             np.stack([sole, sole]), np.array([foot.yaw, foot.yaw]))[0]
-        return side_index(foot.side), ankle, foot.yaw
+        ankle.setflags(write=False)
+        self._support = (foot, (side_index(foot.side), ankle, foot.yaw))
+        return self._support[1]
 
     def true_ankle(self, obs: HumanoidObservation, side: int) -> np.ndarray:
         """True ankle centre (3,) in the world."""

@@ -170,19 +170,36 @@ def leg_geometry(description: RobotDescription, leg: LegDescription) -> LegGeome
     )
 
 
+_LAST_FK: dict[int, tuple] = {}
+
+
 def leg_fk(g: LegGeometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ankle centre (3,) [m] and foot rotation (3, 3) in the waist frame.
+    """Ankle centre (3,) [m] and foot rotation (3, 3) in the waist frame, read-only.
+
+    The last answer of each leg is kept: the measurement and the stabilizers ask
+    for the same measured joints every control cycle.
 
     Args:
         g: The leg.
         q: Joint angles (6,) [rad] in chain order (``g.joints``).
     """
-    q1, q2, q3, q4, q5, q6 = (np.asarray(q, dtype=float) * g.signs).tolist()
+    q = np.asarray(q, dtype=float)
+    key = q.tobytes()
+    last = _LAST_FK.get(id(g))
+    if last is not None and last[0] is g and last[1] == key:
+        return last[2]
+    q1, q2, q3, q4, q5, q6 = (q * g.signs).tolist()
     R_hip = _rot_y(q1) @ _rot_x(q2) @ _rot_z(q3)
     R_shank = R_hip @ _rot_y(q4)
     ankle = g.hip + R_hip @ np.array([0.0, 0.0, -g.thigh]) + R_shank @ np.array(
         [0.0, 0.0, -g.shank])
-    return ankle, R_shank @ _rot_x(q5) @ _rot_y(q6)
+    R_foot = R_shank @ _rot_x(q5) @ _rot_y(q6)
+    ankle.setflags(write=False)
+    R_foot.setflags(write=False)
+    if len(_LAST_FK) > 64:
+        _LAST_FK.clear()
+    _LAST_FK[id(g)] = (g, key, (ankle, R_foot))  # the leg: its id stays its own
+    return ankle, R_foot
 
 
 # rot_x, rot_y and rot_z on a float, entry for entry (libm's cos and sin are numpy's)
