@@ -13,15 +13,16 @@ import numpy as np
 
 from walking.robot.command import PoseTargets
 from walking.robot.kinematics import RobotKinematics, rotations, solve_targets
-from walking.robot.rotations import rot_x, rot_y, rot_z
+from walking.robot.rotations import rot_x, rot_y
 
 
 def roll_pitch(rotation: np.ndarray) -> tuple[float, float]:
-    """Roll and pitch [rad] of a frame in its own heading frame (z-y-x Euler)."""
-    R = np.asarray(rotation, dtype=float)
-    yaw = np.arctan2(R[1, 0], R[0, 0])
-    H = rot_z(-yaw) @ R
-    return float(np.arctan2(H[2, 1], H[2, 2])), float(-np.arcsin(np.clip(H[2, 0], -1, 1)))
+    """Roll and pitch [rad] of a frame in its own heading frame (z-y-x Euler).
+
+    Turning the frame to its heading, ``rot_z(-yaw) @ R``, leaves its last row
+    (the one they are read from) as it is, so it is read from ``R`` itself."""
+    r20, r21, r22 = np.asarray(rotation, dtype=float)[2].tolist()
+    return float(np.arctan2(r21, r22)), float(-np.arcsin(min(max(r20, -1.0), 1.0)))
 
 
 def joint_targets(kin: RobotKinematics, targets: PoseTargets, base: np.ndarray,

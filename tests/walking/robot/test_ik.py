@@ -168,3 +168,15 @@ def test_joint_targets_of_several_sets_are_each_sets_joint_targets():
                                                strict=True):
             q_one, exact_one = joint_targets(KIN, targets, base, tilt)
             assert q.tobytes() == q_one.tobytes() and exact == exact_one
+
+
+def test_roll_pitch_is_read_from_the_heading_frame_bit_for_bit():
+    """The last row of rot_z(-yaw) @ R is R's: the turned frame's angles, exactly."""
+    rng = np.random.default_rng(6)
+    for k in range(3000):
+        tilt = rng.normal(0.0, 0.1 if k % 2 else 1e-9, 2)
+        R = rot_z(rng.uniform(-4.0, 4.0)) @ rot_y(tilt[1]) @ rot_x(tilt[0] if k % 3 else 0.0)
+        H = rot_z(-np.arctan2(R[1, 0], R[0, 0])) @ R
+        expected = (float(np.arctan2(H[2, 1], H[2, 2])),
+                    float(-np.arcsin(np.clip(H[2, 0], -1, 1))))
+        assert np.array(roll_pitch(R)).tobytes() == np.array(expected).tobytes()
