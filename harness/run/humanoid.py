@@ -262,11 +262,11 @@ class HumanoidRig:
         steering = self._steering
         if steering is not None and (first := steering.update(t, frame)) is not None:
             log.replanned(t, plan, first)
-        true_masses = self.sensing.true_masses(obs, frame)
+        parts = self.sensing.true_parts(obs)
+        true_masses = self.sensing.true_masses(parts, frame)
         true_com = frame.point(obs.true_com)[:2]
         true_vel = rotate(frame.yaw, obs.true_com_velocity[:2])
         world_zmp = measured_zmp(obs, self.setup.kinematics)[:2]
-        parts = self.sensing.true_parts(obs)
         models = self._comparison.add(t, np.stack([parts["legs"][0][:2], parts["torso"][:2],
                                                    parts["legs"][1][:2]]),
                                       parts["com"][:2], world_zmp)
@@ -282,6 +282,7 @@ class HumanoidRig:
         outside = distance_outside(m.zmp, support)
         capture = true_com + true_vel / plan.omega
         waist_R = quat_to_matrix(obs.true_waist_quat)
+        tilt = tilt_of(waist_R)
         wyaw = yaw_of(waist_R)
         self._yaw += math.remainder(wyaw - self._last_yaw, 2 * math.pi)
         self._last_yaw = wyaw
@@ -292,14 +293,14 @@ class HumanoidRig:
         self._saturated_cycles += saturated > 0
         kin = self.setup.kinematics
         foot_cops = self._feet.cops  # measured this cycle by the foot stabilizers
-        self._failures.add(t, tilt_of(waist_R), -obs.ankle_forces[:, 2], foot_cops,
+        self._failures.add(t, tilt, -obs.ankle_forces[:, 2], foot_cops,
                            lambda: sliding_speeds(obs, foot_cops, kin.ft_height), joint_torques)
         torques = self._torques
         self.clock.mark(TRUTH)
         log.cycle(tel, {
             "true_com": obs.true_com, "true_com_velocity": obs.true_com_velocity,
             "waist_position": obs.true_waist_position,
-            "waist_quat": obs.true_waist_quat, "waist_tilt_rad": tilt_of(waist_R),
+            "waist_quat": obs.true_waist_quat, "waist_tilt_rad": tilt,
             "waist_yaw_rad": self._start_yaw + self._yaw,
             "sole_positions": obs.true_sole_positions,
             "zmp_measured": m.zmp, "zmp_measured_world": world_zmp,

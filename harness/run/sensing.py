@@ -61,7 +61,7 @@ class Sensing:
             R_w = quat_to_matrix(base_orientation_from_imu(self.setup.kinematics, obs.imu_quat))
         m = measure(self.setup.kinematics, self.setup.mass_map, obs.joint_positions, R_w,
                     obs.ankle_forces, obs.ankle_torques, stance, ankle, yaw)
-        if np.all(np.isfinite(m.zmp)):
+        if all(map(math.isfinite, m.zmp.tolist())):
             self._last_zmp = m.zmp
         else:  # no foot loaded (before the first physics step): the last reading,
             # else the plan's ZMP
@@ -84,10 +84,10 @@ class Sensing:
         torso = (total * obs.true_com - m_l @ legs) / m_t
         return {"legs": legs, "torso": torso, "com": obs.true_com}
 
-    def true_masses(self, obs: HumanoidObservation, frame: PlanFrame) -> np.ndarray:
-        """The model's masses (left, torso, right) in truth, plan frame, (3, 2): the
-        torso mass for the three-mass model, the whole-body COM for the LIPM."""
-        parts = self.true_parts(obs)
+    def true_masses(self, parts: dict[str, np.ndarray], frame: PlanFrame) -> np.ndarray:
+        """The model's masses (left, torso, right) in truth, plan frame, (3, 2), from
+        :meth:`true_parts`: the torso mass for the three-mass model, the whole-body
+        COM for the LIPM."""
         torso = parts["com"] if self._lipm else parts["torso"]
         points = frame.point(np.stack([parts["legs"][0], torso, parts["legs"][1]]))
         return points[:, :2]
