@@ -7,10 +7,22 @@ any contact of a robot geom other than a sole (which needs shapes other than the
 soles to collide; in the default model only the soles do).
 """
 
+from functools import lru_cache
+
 import mujoco
 
 from walking.robot.description import RobotDescription
 from walking.robot.sensors import tilt_of
+
+
+@lru_cache(maxsize=16)
+def _ids(model: mujoco.MjModel, description: RobotDescription
+         ) -> tuple[int, tuple[int, ...], frozenset[int]]:
+    """The root's body id, the sole frames' site ids and the sole geoms' ids (cached
+    for the last few models: a name lookup costs more than the rest of a check)."""
+    d = description
+    return (model.body(d.root).id, tuple(model.site(leg.sole_frame).id for leg in d.legs),
+            frozenset(model.geom(leg.sole_geom).id for leg in d.legs))
 
 
 def fallen(data: mujoco.MjData, description: RobotDescription,
@@ -25,15 +37,14 @@ def fallen(data: mujoco.MjData, description: RobotDescription,
     """
     m, d = data.model, description
     stand = d.stand_waist_height if stand_height is None else stand_height
-    waist = m.body(d.root).id
-    sole_z = min(float(data.site_xpos[m.site(leg.sole_frame).id][2]) for leg in d.legs)
+    waist, sole_sites, soles = _ids(m, d)
+    sole_z = min(float(data.site_xpos[site][2]) for site in sole_sites)
     if data.xpos[waist][2] - sole_z < d.fall_height_fraction * stand:
         return "waist_low"
     if tilt_of(data.xmat[waist]) > d.fall_tilt:
         return "tilt"
-    soles = {m.geom(leg.sole_geom).id for leg in d.legs}
-    for i in range(data.ncon):
-        for g in (data.contact[i].geom1, data.contact[i].geom2):
-            if m.geom_bodyid[g] != 0 and g not in soles:
-                return f"contact:{mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)}"
+    body = m.geom_bodyid
+    for g in data.contact.geom.ravel().tolist():  # each contact's geom1, then geom2
+        if body[g] != 0 and g not in soles:
+            return f"contact:{mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)}"
     return None
