@@ -27,9 +27,10 @@ from walking.robot.rotations import matrix_to_quat
 def rotation_vector(R: np.ndarray) -> np.ndarray:
     """The axis times angle (3,) [rad] of a rotation matrix (3, 3)."""
     R = np.asarray(R, dtype=float)
-    cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
+    M = R.tolist()  # on floats: numpy's scalars round alike and cost more
+    cos = min(max((float(np.trace(R)) - 1.0) / 2.0, -1.0), 1.0)
     angle = float(np.arccos(cos))
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    w = np.array([M[2][1] - M[1][2], M[0][2] - M[2][0], M[1][0] - M[0][1]])
     if angle < 1e-9:
         return 0.5 * w
     return angle / (2.0 * np.sin(angle)) * w

@@ -3,6 +3,8 @@
 A URDF ``rpy`` is the extrinsic x-y-z sequence, ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
 """
 
+import math
+
 import numpy as np
 
 
@@ -15,20 +17,21 @@ def rpy_to_matrix(rpy: tuple[float, float, float] | np.ndarray) -> np.ndarray:
 def matrix_to_quat(R: np.ndarray) -> np.ndarray:
     """Rotation matrix (3, 3) to a unit quaternion (w, x, y, z) with w >= 0."""
     R = np.asarray(R, dtype=float)
-    t = np.trace(R)
+    t = float(np.trace(R))
+    M = R.tolist()  # on floats: numpy's scalars round alike and cost more
     if t > 0:
-        s = 2.0 * np.sqrt(1.0 + t)
-        q = np.array([0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s,
-                      (R[1, 0] - R[0, 1]) / s])
+        s = 2.0 * math.sqrt(1.0 + t)
+        q = np.array([0.25 * s, (M[2][1] - M[1][2]) / s, (M[0][2] - M[2][0]) / s,
+                      (M[1][0] - M[0][1]) / s])
     else:
         i = int(np.argmax(np.diag(R)))
         j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        s = 2.0 * float(np.sqrt(1.0 + M[i][i] - M[j][j] - M[k][k]))
         q = np.empty(4)
-        q[0] = (R[k, j] - R[j, k]) / s
+        q[0] = (M[k][j] - M[j][k]) / s
         q[1 + i] = 0.25 * s
-        q[1 + j] = (R[j, i] + R[i, j]) / s
-        q[1 + k] = (R[k, i] + R[i, k]) / s
+        q[1 + j] = (M[j][i] + M[i][j]) / s
+        q[1 + k] = (M[k][i] + M[i][k]) / s
     q /= np.linalg.norm(q)
     return q if q[0] >= 0 else -q
 

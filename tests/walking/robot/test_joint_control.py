@@ -41,3 +41,14 @@ def test_a_ramp_of_constant_velocity_and_one_of_constant_acceleration():
             np.testing.assert_allclose(sample.base_acceleration, 0.0, atol=1e-9)
         np.testing.assert_allclose(quat_to_matrix(sample.waist_quat), rot_z(0.5 * t),
                                    atol=1e-12)
+
+
+def test_rotation_vector_on_floats_rounds_as_on_numpys_scalars():
+    rng = np.random.default_rng(10)
+    for k in range(2000):
+        R = quat_to_matrix(rng.normal(size=4)) if k % 2 else rot_z(rng.normal(0.0, 1e-6))
+        cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
+        angle = float(np.arccos(cos))
+        w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+        expected = 0.5 * w if angle < 1e-9 else angle / (2.0 * np.sin(angle)) * w
+        assert rotation_vector(R).tobytes() == expected.tobytes()

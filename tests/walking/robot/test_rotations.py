@@ -101,3 +101,39 @@ def test_rpy_is_extrinsic_xyz():
     # The IMU mounting of COMAN's joints.csv: rpy (pi/2, 0, pi/2) makes x -> y, y -> z, z -> x.
     np.testing.assert_allclose(rpy_to_matrix((np.pi / 2, 0.0, np.pi / 2)),
                                [[0, 0, 1], [1, 0, 0], [0, 1, 0]], atol=1e-15)
+
+
+def _numpy_matrix_to_quat(R):
+    """matrix_to_quat as it was, on numpy's scalars."""
+    t = np.trace(R)
+    if t > 0:
+        s = 2.0 * np.sqrt(1.0 + t)
+        q = np.array([0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s,
+                      (R[1, 0] - R[0, 1]) / s])
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = np.empty(4)
+        q[0] = (R[k, j] - R[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (R[j, i] + R[i, j]) / s
+        q[1 + k] = (R[k, i] + R[i, k]) / s
+    q /= np.linalg.norm(q)
+    return q if q[0] >= 0 else -q
+
+
+def test_the_conversions_on_floats_round_as_on_numpys_scalars():
+    rng = np.random.default_rng(9)
+    for k in range(2000):
+        q = rng.normal(size=4)
+        w, x, y, z = q / np.linalg.norm(q)
+        expected = np.array([
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        R = quat_to_matrix(q)
+        assert R.tobytes() == expected.tobytes()
+        if k % 2:  # a half turn: the trace is negative
+            R = R @ rot_x(np.pi + rng.normal(0.0, 1e-3))
+        assert matrix_to_quat(R).tobytes() == _numpy_matrix_to_quat(R).tobytes()
