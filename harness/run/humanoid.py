@@ -235,16 +235,17 @@ class HumanoidRig:
         gain = self.exp.plant.tilt_gain
         tilt = (-gain * roll, -gain * pitch)
         ff = self._feedforward
-        # the feed-forward's IK of the plan (no tilt) batched with the targets'
-        poses = [(targets, tilt)] + ([(planned, (0.0, 0.0))] if ff is not None and ff.dynamic
-                                     else [])
-        (q, exact), *plan = joint_targets_of(setup.kinematics, poses, setup.stand)
+        dynamic = ff is not None and ff.dynamic
+        # the dynamic feed-forward's IK of the plan (no tilt), batched with the targets'
+        solved = joint_targets_of(setup.kinematics, [(targets, tilt)] + (
+            [(planned, (0.0, 0.0))] if dynamic else []), setup.stand)
+        q, exact = solved[0]
         q, stiffness = self._feet.adjust_joints(
             t, dt, q, targets, cops, obs.joint_positions, m.waist_rotation,
             obs.ankle_forces, obs.ankle_torques, m.ankles[:, 2])
         self.backend.set_stiffness(stiffness)
         self._torques = (ff.torques(targets, q[-1], tilt, share, cops, self.backend.damping,
-                                    planned, plan[0][0][-1] if plan else None)
+                                    planned, solved[1][0][-1] if dynamic else None)
                          if ff is not None else None)
         return targets, q, exact, stiffness
 
