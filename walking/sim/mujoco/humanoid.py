@@ -45,8 +45,9 @@ from walking.sim.mujoco.model import compile_model
 #: ``fallen()``'s reason when the simulation blew up.
 DIVERGED = "simulation diverged"
 #: MuJoCo's warnings that mean the state is no longer physical.
-_DIVERGENCE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
-                        mujoco.mjtWarning.mjWARN_BADQACC)
+_DIVERGENCE_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS),
+                        int(mujoco.mjtWarning.mjWARN_BADQVEL),
+                        int(mujoco.mjtWarning.mjWARN_BADQACC)]
 _LOG = logging.getLogger("mujoco")
 
 
@@ -158,6 +159,7 @@ class MujocoHumanoid:
         self._kp = m.actuator_gainprm[servos, 0].copy()
         self._kv = -m.actuator_biasprm[servos, 2].copy()
         self._steps = 0
+        self._slice_memo: dict[tuple[int, float, float], tuple[np.ndarray, np.ndarray]] = {}
         self._pushes: list[tuple[int, int, np.ndarray]] = []
         self._fresh = False
         self._diverged = False
@@ -319,9 +321,19 @@ class MujocoHumanoid:
         return self.observation() if observe else None
 
     def _slices(self, k: int, duration: float) -> tuple[np.ndarray, np.ndarray]:
-        n = max(int(round(duration / self.dt)), 1)
-        bounds = np.round(np.linspace(0, n, k + 1)).astype(int)
-        return bounds[:-1], bounds[1:]
+        """Each of ``k`` slices' first and end physics steps (k,) (kept per ``(k,
+        duration)`` and physics step: a trial asks for the same every period)."""
+        dt = self.dt
+        key = (k, duration, dt)
+        found = self._slice_memo.get(key)
+        if found is None:
+            if len(self._slice_memo) > 64:
+                self._slice_memo.clear()
+            n = max(int(round(duration / dt)), 1)
+            bounds = np.round(np.linspace(0, n, k + 1)).astype(int)
+            bounds.setflags(write=False)
+            found = self._slice_memo[key] = (bounds[:-1], bounds[1:])
+        return found
 
     @property
     def diverged(self) -> bool:
@@ -352,7 +364,7 @@ class MujocoHumanoid:
     def _blew_up(self) -> bool:
         """MuJoCo warned of a bad state (and reset it), or the state is not finite."""
         d = self.data
-        return (any(d.warning[w].number for w in _DIVERGENCE_WARNINGS)
+        return (bool(d.warning.number[_DIVERGENCE_WARNINGS].any())
                 or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
                         and np.isfinite(d.qacc).all()))
 
