@@ -397,7 +397,7 @@ class WalkingFramework:
         if not self._free:
             return sample.hip[k][None]
         stance, swing = by_stance(self._stance, *sample.leg_masses[k])
-        return np.stack([stance, sample.hip[k], swing])
+        return np.array([stance, sample.hip[k], swing])
 
     def _model_measurements(self, measured: np.ndarray, zmp_offset: np.ndarray
                             ) -> np.ndarray:
@@ -488,7 +488,7 @@ class WalkingFramework:
         fields = ["jerks", "first_input", "predicted_outputs"]
         if solved[0].predicted_states is not None:
             fields.append("predicted_states")
-        back = {f: _turn(heading, np.stack([getattr(s, f) for s in solved]), rotation)
+        back = {f: _turn(heading, np.array([getattr(s, f) for s in solved]), rotation)
                 for f in fields}
         states = back.get("predicted_states", (None, None))
         return back, [MpcSolution(
@@ -633,13 +633,13 @@ class WalkingFramework:
         sol: list[MpcSolution] = solutions
         predicted = back["predicted_outputs"].copy()
         predicted[:, :, zmp_row] += offset[1:].T
-        plan_refs = _turn(heading, np.stack([r.outputs for r in references]), to_plan)
+        plan_refs = _turn(heading, np.array([r.outputs for r in references]), to_plan)
         plan_refs[:, :, zmp_row] += offset[1:].T
         lower, upper, shift = bounds  # shift: the known part, in the MPC's frame
         positions = estimate[:, 0::3].T  # (n_masses, 2), model order
         if self._bound:
             leg = self.model.legs(positions[0][None], legs[:1])[0]  # (2, 2)
-            masses = np.stack([leg[0], positions[0], leg[1]])
+            masses = np.array([leg[0], positions[0], leg[1]])
         elif self._free:
             left, right = by_stance(self._stance, 0, 2)  # positions: (stance, torso, swing)
             masses = positions[[left, 1, right]]

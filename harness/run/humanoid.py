@@ -268,7 +268,7 @@ class HumanoidRig:
         true_com = frame.point(obs.true_com)[:2]
         true_vel = rotate(frame.yaw, obs.true_com_velocity[:2])
         world_zmp = measured_zmp(obs, self.setup.kinematics)[:2]
-        models = self._comparison.add(t, np.stack([parts["legs"][0][:2], parts["torso"][:2],
+        models = self._comparison.add(t, np.array([parts["legs"][0][:2], parts["torso"][:2],
                                                    parts["legs"][1][:2]]),
                                       parts["com"][:2], world_zmp)
         if models is not None:

@@ -89,7 +89,7 @@ class Sensing:
         :meth:`true_parts`: the torso mass for the three-mass model, the whole-body
         COM for the LIPM."""
         torso = parts["com"] if self._lipm else parts["torso"]
-        points = frame.point(np.stack([parts["legs"][0], torso, parts["legs"][1]]))
+        points = frame.point(np.array([parts["legs"][0], torso, parts["legs"][1]]))
         return points[:, :2]
 
 

@@ -143,5 +143,5 @@ def measure(kin: RobotKinematics, mass_map: MassMap, joint_positions: np.ndarray
         height=kin.ft_height)
     return Measurement(waist=waist, waist_yaw=waist_yaw, waist_rotation=waist_rotation,
                        ankles=plan_ankles,
-                       foot_yaws=foot_yaws, masses=np.stack([legs[0], torso, legs[1]]),
+                       foot_yaws=foot_yaws, masses=np.array([legs[0], torso, legs[1]]),
                        zmp=zmp[:2], frame=frame)

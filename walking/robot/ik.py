@@ -54,7 +54,7 @@ def joint_targets_of(kin: RobotKinematics,
     tilts = [rot_y(tilt[1]) @ rot_x(tilt[0]) for _, tilt in poses]
     yaws = np.concatenate([targets.waist_yaw for targets, _ in poses])
     # rot_z(yaw_j) @ the tilt of its set
-    R_w = np.matmul(rotations(2, yaws), np.repeat(np.stack(tilts), sizes, axis=0))
+    R_w = np.matmul(rotations(2, yaws), np.repeat(np.array(tilts), sizes, axis=0))
     waist = np.concatenate([targets.waist for targets, _ in poses])
     ankles = np.concatenate([targets.ankles for targets, _ in poses])
     foot_yaws = np.concatenate([targets.foot_yaws for targets, _ in poses])

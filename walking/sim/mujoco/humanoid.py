@@ -143,8 +143,11 @@ class MujocoHumanoid:
         self._quat = _sensor_slice(m, N.IMU_QUAT_SENSOR)
         self._gyro = _sensor_slice(m, N.IMU_GYRO_SENSOR)
         self._acc = _sensor_slice(m, N.IMU_ACC_SENSOR)
-        self._force = [_sensor_slice(m, leg.force_sensor) for leg in d.legs]
-        self._torque = [_sensor_slice(m, leg.torque_sensor) for leg in d.legs]
+        # (2, 3) sensordata indices: one fancy index reads both feet
+        self._force = np.array([np.arange(sl.start, sl.stop) for sl in (
+            _sensor_slice(m, leg.force_sensor) for leg in d.legs)])
+        self._torque = np.array([np.arange(sl.start, sl.stop) for sl in (
+            _sensor_slice(m, leg.torque_sensor) for leg in d.legs)])
         self._n = n = len(d.actuated)
         servos = np.array([m.actuator(j).id for j in d.actuated])
         motors = np.array([m.actuator(N.feedforward_actuator(j)).id for j in d.actuated])
@@ -289,8 +292,7 @@ class MujocoHumanoid:
         """The raw ankle F/T forces and torques (2, 3) of the last physics step, as
         MuJoCo left them (no ``mj_forward``: one physics step old, cheap)."""
         s = self.data.sensordata
-        return (np.stack([s[f] for f in self._force]),
-                np.stack([s[t] for t in self._torque]))
+        return s[self._force], s[self._torque]
 
     def step_ramp(self, joint_targets: np.ndarray, duration: float,
                   feedforward: np.ndarray | None = None, observe: bool = True
@@ -391,8 +393,8 @@ class MujocoHumanoid:
             imu_quat=s[self._quat].copy(),
             gyro=s[self._gyro].copy(),
             accelerometer=s[self._acc].copy(),
-            ankle_forces=np.stack([s[f] for f in self._force]),
-            ankle_torques=np.stack([s[t] for t in self._torque]),
+            ankle_forces=s[self._force],
+            ankle_torques=s[self._torque],
             true_waist_position=d.xpos[w].copy(),
             true_waist_quat=d.xquat[w].copy(),
             true_com=d.subtree_com[w].copy(),
