@@ -63,7 +63,7 @@ from walking.robot.balance import DcmFeedback
 from walking.robot.command import PoseTargets, WaistFeetCommand
 from walking.robot.foot_stabilizers import FootStabilizers
 from walking.robot.frames import Measurement, PlanFrame, yaw_of
-from walking.robot.ik import joint_targets, roll_pitch
+from walking.robot.ik import joint_targets_of, roll_pitch
 from walking.robot.rotations import quat_to_matrix
 from walking.robot.sensors import measured_zmp, tilt_of
 from walking.robot.touchdown import TerrainAdaptation
@@ -240,14 +240,19 @@ class HumanoidRig:
         roll, pitch = roll_pitch(m.waist_rotation)
         gain = self.exp.plant.tilt_gain
         tilt = (-gain * roll, -gain * pitch)
-        q, exact = joint_targets(setup.kinematics, targets, setup.stand, tilt)
+        ff = self._feedforward
+        dynamic = ff is not None and ff.dynamic
+        # the dynamic feed-forward's IK of the plan (no tilt), batched with the targets'
+        solved = joint_targets_of(setup.kinematics, [(targets, tilt)] + (
+            [(planned, (0.0, 0.0))] if dynamic else []), setup.stand)
+        q, exact = solved[0]
         q, stiffness = self._feet.adjust_joints(
             t, dt, q, targets, cops, obs.joint_positions, m.waist_rotation,
             obs.ankle_forces, obs.ankle_torques, m.ankles[:, 2])
         self.backend.set_stiffness(stiffness)
-        ff = self._feedforward
         self._torques = (ff.torques(targets, q[-1], tilt, share, cops, self.backend.damping,
-                                    planned) if ff is not None else None)
+                                    planned, solved[1][0][-1] if dynamic else None)
+                         if ff is not None else None)
         return targets, q, exact, stiffness
 
     def _record(self, obs: HumanoidObservation, m: Measurement, tel: Telemetry,
@@ -264,12 +269,12 @@ class HumanoidRig:
         steering = self._steering
         if steering is not None and (first := steering.update(t, frame)) is not None:
             log.replanned(t, plan, first)
-        true_masses = self.sensing.true_masses(obs, frame)
+        parts = self.sensing.true_parts(obs)
+        true_masses = self.sensing.true_masses(parts, frame)
         true_com = frame.point(obs.true_com)[:2]
         true_vel = rotate(frame.yaw, obs.true_com_velocity[:2])
         world_zmp = measured_zmp(obs, self.setup.kinematics)[:2]
-        parts = self.sensing.true_parts(obs)
-        models = self._comparison.add(t, np.stack([parts["legs"][0][:2], parts["torso"][:2],
+        models = self._comparison.add(t, np.array([parts["legs"][0][:2], parts["torso"][:2],
                                                    parts["legs"][1][:2]]),
                                       parts["com"][:2], world_zmp)
         if models is not None:
@@ -284,6 +289,7 @@ class HumanoidRig:
         outside = distance_outside(m.zmp, support)
         capture = true_com + true_vel / plan.omega
         waist_R = quat_to_matrix(obs.true_waist_quat)
+        tilt = tilt_of(waist_R)
         wyaw = yaw_of(waist_R)
         self._yaw += math.remainder(wyaw - self._last_yaw, 2 * math.pi)
         self._last_yaw = wyaw
@@ -294,14 +300,14 @@ class HumanoidRig:
         self._saturated_cycles += saturated > 0
         kin = self.setup.kinematics
         foot_cops = self._feet.cops  # measured this cycle by the foot stabilizers
-        self._failures.add(t, tilt_of(waist_R), -obs.ankle_forces[:, 2], foot_cops,
-                           sliding_speeds(obs, foot_cops, kin.ft_height), joint_torques)
+        self._failures.add(t, tilt, -obs.ankle_forces[:, 2], foot_cops,
+                           lambda: sliding_speeds(obs, foot_cops, kin.ft_height), joint_torques)
         torques = self._torques
         self.clock.mark(TRUTH)
         log.cycle(tel, {
             "true_com": obs.true_com, "true_com_velocity": obs.true_com_velocity,
             "waist_position": obs.true_waist_position,
-            "waist_quat": obs.true_waist_quat, "waist_tilt_rad": tilt_of(waist_R),
+            "waist_quat": obs.true_waist_quat, "waist_tilt_rad": tilt,
             "waist_yaw_rad": self._start_yaw + self._yaw,
             "sole_positions": obs.true_sole_positions,
             "zmp_measured": m.zmp, "zmp_measured_world": world_zmp,

@@ -31,15 +31,20 @@ class Sensing:
         self._masses = np.array([*setup.summary["leg_masses"], setup.summary["torso_mass"]])
         self._lipm = setup.controller.mass_names == ("com",)
         self._last_zmp: np.ndarray | None = None
+        self._support: tuple = (None, None)  # the last support footstep and its answer
 
     def planned_support(self, t: float) -> tuple[int, np.ndarray, float]:
-        """Support foot at ``t``, its planned ankle (3,) and heading."""
-        phase = self.setup.plan.phase_at(t)
-        foot = phase.stance
+        """Support foot at ``t``, its planned ankle (3,) and heading (kept while the
+        support footstep stays the same)."""
+        foot = self.setup.plan.phase_at(t).stance
+        if foot == self._support[0]:
+            return self._support[1]
         sole = np.array([foot.x, foot.y, 0.0])
         ankle = self.setup.geometry.ankles_of_soles(
             np.stack([sole, sole]), np.array([foot.yaw, foot.yaw]))[0]
-        return side_index(foot.side), ankle, foot.yaw
+        ankle.setflags(write=False)
+        self._support = (foot, (side_index(foot.side), ankle, foot.yaw))
+        return self._support[1]
 
     def true_ankle(self, obs: HumanoidObservation, side: int) -> np.ndarray:
         """True ankle centre (3,) in the world."""
@@ -56,7 +61,7 @@ class Sensing:
             R_w = quat_to_matrix(base_orientation_from_imu(self.setup.kinematics, obs.imu_quat))
         m = measure(self.setup.kinematics, self.setup.mass_map, obs.joint_positions, R_w,
                     obs.ankle_forces, obs.ankle_torques, stance, ankle, yaw)
-        if np.all(np.isfinite(m.zmp)):
+        if all(map(math.isfinite, m.zmp.tolist())):
             self._last_zmp = m.zmp
         else:  # no foot loaded (before the first physics step): the last reading,
             # else the plan's ZMP
@@ -79,12 +84,12 @@ class Sensing:
         torso = (total * obs.true_com - m_l @ legs) / m_t
         return {"legs": legs, "torso": torso, "com": obs.true_com}
 
-    def true_masses(self, obs: HumanoidObservation, frame: PlanFrame) -> np.ndarray:
-        """The model's masses (left, torso, right) in truth, plan frame, (3, 2): the
-        torso mass for the three-mass model, the whole-body COM for the LIPM."""
-        parts = self.true_parts(obs)
+    def true_masses(self, parts: dict[str, np.ndarray], frame: PlanFrame) -> np.ndarray:
+        """The model's masses (left, torso, right) in truth, plan frame, (3, 2), from
+        :meth:`true_parts`: the torso mass for the three-mass model, the whole-body
+        COM for the LIPM."""
         torso = parts["com"] if self._lipm else parts["torso"]
-        points = frame.point(np.stack([parts["legs"][0], torso, parts["legs"][1]]))
+        points = frame.point(np.array([parts["legs"][0], torso, parts["legs"][1]]))
         return points[:, :2]
 
 

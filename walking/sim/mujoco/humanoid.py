@@ -45,8 +45,9 @@ from walking.sim.mujoco.model import compile_model
 #: ``fallen()``'s reason when the simulation blew up.
 DIVERGED = "simulation diverged"
 #: MuJoCo's warnings that mean the state is no longer physical.
-_DIVERGENCE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
-                        mujoco.mjtWarning.mjWARN_BADQACC)
+_DIVERGENCE_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS),
+                        int(mujoco.mjtWarning.mjWARN_BADQVEL),
+                        int(mujoco.mjtWarning.mjWARN_BADQACC)]
 _LOG = logging.getLogger("mujoco")
 
 
@@ -142,8 +143,11 @@ class MujocoHumanoid:
         self._quat = _sensor_slice(m, N.IMU_QUAT_SENSOR)
         self._gyro = _sensor_slice(m, N.IMU_GYRO_SENSOR)
         self._acc = _sensor_slice(m, N.IMU_ACC_SENSOR)
-        self._force = [_sensor_slice(m, leg.force_sensor) for leg in d.legs]
-        self._torque = [_sensor_slice(m, leg.torque_sensor) for leg in d.legs]
+        # (2, 3) sensordata indices: one fancy index reads both feet
+        self._force = np.array([np.arange(sl.start, sl.stop) for sl in (
+            _sensor_slice(m, leg.force_sensor) for leg in d.legs)])
+        self._torque = np.array([np.arange(sl.start, sl.stop) for sl in (
+            _sensor_slice(m, leg.torque_sensor) for leg in d.legs)])
         self._n = n = len(d.actuated)
         servos = np.array([m.actuator(j).id for j in d.actuated])
         motors = np.array([m.actuator(N.feedforward_actuator(j)).id for j in d.actuated])
@@ -158,6 +162,7 @@ class MujocoHumanoid:
         self._kp = m.actuator_gainprm[servos, 0].copy()
         self._kv = -m.actuator_biasprm[servos, 2].copy()
         self._steps = 0
+        self._slice_memo: dict[tuple[int, float, float], tuple[np.ndarray, np.ndarray]] = {}
         self._pushes: list[tuple[int, int, np.ndarray]] = []
         self._fresh = False
         self._diverged = False
@@ -287,8 +292,7 @@ class MujocoHumanoid:
         """The raw ankle F/T forces and torques (2, 3) of the last physics step, as
         MuJoCo left them (no ``mj_forward``: one physics step old, cheap)."""
         s = self.data.sensordata
-        return (np.stack([s[f] for f in self._force]),
-                np.stack([s[t] for t in self._torque]))
+        return s[self._force], s[self._torque]
 
     def step_ramp(self, joint_targets: np.ndarray, duration: float,
                   feedforward: np.ndarray | None = None, observe: bool = True
@@ -319,9 +323,19 @@ class MujocoHumanoid:
         return self.observation() if observe else None
 
     def _slices(self, k: int, duration: float) -> tuple[np.ndarray, np.ndarray]:
-        n = max(int(round(duration / self.dt)), 1)
-        bounds = np.round(np.linspace(0, n, k + 1)).astype(int)
-        return bounds[:-1], bounds[1:]
+        """Each of ``k`` slices' first and end physics steps (k,) (kept per ``(k,
+        duration)`` and physics step: a trial asks for the same every period)."""
+        dt = self.dt
+        key = (k, duration, dt)
+        found = self._slice_memo.get(key)
+        if found is None:
+            if len(self._slice_memo) > 64:
+                self._slice_memo.clear()
+            n = max(int(round(duration / dt)), 1)
+            bounds = np.round(np.linspace(0, n, k + 1)).astype(int)
+            bounds.setflags(write=False)
+            found = self._slice_memo[key] = (bounds[:-1], bounds[1:])
+        return found
 
     @property
     def diverged(self) -> bool:
@@ -352,7 +366,7 @@ class MujocoHumanoid:
     def _blew_up(self) -> bool:
         """MuJoCo warned of a bad state (and reset it), or the state is not finite."""
         d = self.data
-        return (any(d.warning[w].number for w in _DIVERGENCE_WARNINGS)
+        return (bool(d.warning.number[_DIVERGENCE_WARNINGS].any())
                 or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
                         and np.isfinite(d.qacc).all()))
 
@@ -379,8 +393,8 @@ class MujocoHumanoid:
             imu_quat=s[self._quat].copy(),
             gyro=s[self._gyro].copy(),
             accelerometer=s[self._acc].copy(),
-            ankle_forces=np.stack([s[f] for f in self._force]),
-            ankle_torques=np.stack([s[t] for t in self._torque]),
+            ankle_forces=s[self._force],
+            ankle_torques=s[self._torque],
             true_waist_position=d.xpos[w].copy(),
             true_waist_quat=d.xquat[w].copy(),
             true_com=d.subtree_com[w].copy(),
