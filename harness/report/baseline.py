@@ -158,9 +158,10 @@ SEARCH_TRIALS = ("_at_limit", "_first_failure")
 def _entries(result: dict, other: dict | None) -> list[tuple[str, Any, Any, bool]]:
     """(metric, value, other's value, comparable) of a result, nested search trials
     flattened to ``<search>_at_limit.<metric>``. A search's trials are comparable only
-    where both searches stopped at the same limit: otherwise they are other trials.
-    So are the trial metrics at the top of a result with one search (its trial at
-    the limit)."""
+    where both searches stopped at the same limit and probed the trial at the same
+    value (a coarser search's first failure lies further up): otherwise they are
+    other trials. So are the trial metrics at the top of a result with one search
+    (its trial at the limit)."""
     out = []
     searches = [k.removesuffix("_at_limit") for k in result if k.endswith("_at_limit")]
     moved = (len(searches) == 1 and other is not None
@@ -171,7 +172,8 @@ def _entries(result: dict, other: dict | None) -> list[tuple[str, Any, Any, bool
         parent = next((metric.removesuffix(s) for s in SEARCH_TRIALS if metric.endswith(s)),
                       None)
         if parent is not None and isinstance(value, dict):
-            same = other is not None and other.get(parent) == result.get(parent)
+            same = (other is not None and other.get(parent) == result.get(parent)
+                    and isinstance(got, dict) and got.get("value") == value.get("value"))
             for key, inner in value.items():
                 theirs = got.get(key) if isinstance(got, dict) else None
                 out.append((f"{metric}.{key}", inner, theirs, same))

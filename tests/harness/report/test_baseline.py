@@ -95,3 +95,23 @@ def test_another_config_is_listed_not_a_regression(tmp_path):
     assert "not in this run, which has another config" in result.stdout  # the lipm result
     assert "tracking: the baseline's run is: tmh run experiments/tracking.toml" in result.stdout
     assert "0 metrics compared" in result.stdout
+
+
+def test_a_coarser_searchs_first_failure_is_another_trial_not_a_regression():
+    """Same limit, but the coarse search's smallest failure lies further up (200 N
+    against the fine search's 170): that failure is another trial, not compared;
+    the trial at the limit is the same and is."""
+    from harness.report.baseline import _entries
+
+    def result(first_failure: float, distance: float) -> dict:
+        return {"model": "lipm", "max_force_n": 160.0, "max_force_n_resolution": 10.0,
+                "max_force_n_at_limit": {"value": 160.0, "distance_walked_m": 1.0},
+                "max_force_n_first_failure": {"value": first_failure,
+                                              "distance_walked_m": distance}}
+
+    fine, coarse = result(170.0, 0.9), result(200.0, 0.7)
+    entries = {metric: comparable for metric, _, _, comparable in _entries(fine, coarse)}
+    assert entries["max_force_n_at_limit.distance_walked_m"]
+    assert not entries["max_force_n_first_failure.distance_walked_m"]
+    same = {metric: comparable for metric, _, _, comparable in _entries(fine, fine)}
+    assert same["max_force_n_first_failure.distance_walked_m"]
