@@ -22,7 +22,7 @@ from harness.config.schema import (
 )
 from harness.config.search import max_probes
 from walking.exceptions import NoPathFound, WalkingError
-from walking.planning.gait import FootGeometry, GaitPlan
+from walking.planning.gait import GaitPlan
 from walking.robot.kinematics import kinematics
 from walking.state_machine import PhaseTimings
 
@@ -143,8 +143,7 @@ def _check_duration(trial: Experiment, steps: list, source: str) -> None:
 
     g = trial.gait
     plan = GaitPlan(steps, PhaseTimings(g.initialize_s, g.single_support_s, g.double_support_s),
-                    FootGeometry(g.foot_length_m, g.foot_width_m, g.zmp_scale,
-                                 g.swing_height_m),
+                    g.foot_geometry(),
                     com_height=1.0, t_start=g.start_s)  # the phases' times do not depend on it
     try:
         end = trial_end(trial, plan)

@@ -29,6 +29,7 @@ from pydantic import (
 
 from walking.control.qp import available_solvers, is_known_solver
 from walking.exceptions import ModelDefinitionError
+from walking.planning.gait import FootGeometry
 from walking.robot.description import RobotDescription, load_description
 from walking.robot.kinematics import kinematics
 from walking.robot.scaling import scaled
@@ -126,7 +127,20 @@ class GaitConfig(Strict):
     foot_width_m: PositiveFloat = 0.05
     zmp_scale: Annotated[Float, Field(gt=0, le=1)] = 0.9
     swing_height_m: NonNegativeFloat = 0.05
+    # The swing's shape (walking/planning/swing.py; the paper's Bezier curves by
+    # default): the foot rises to its apex over the first swing_rise of the swing,
+    # comes down over its last swing_fall and travels horizontally over its first
+    # swing_travel_end.
+    swing_rise: Annotated[Float, Field(gt=0, le=0.5)] = 0.5
+    swing_fall: Annotated[Float, Field(gt=0, le=0.5)] = 0.5
+    swing_travel_end: Annotated[Float, Field(gt=0, le=1)] = 1.0
     com_height_m: PositiveFloat | None = None  # default: the plant's mass-weighted height
+
+    def foot_geometry(self) -> FootGeometry:
+        """The plan's feet and swing from these settings."""
+        return FootGeometry(self.foot_length_m, self.foot_width_m, self.zmp_scale,
+                            self.swing_height_m, self.swing_rise, self.swing_fall,
+                            self.swing_travel_end)
 
 
 class FallConfig(Strict):

@@ -19,7 +19,7 @@ from harness.config.schema import Experiment
 from harness.run.controller import build_controller
 from walking.models import GRAVITY, LegBinding, LinearModel, ThreeMassModel
 from walking.planning.footsteps import Footstep
-from walking.planning.gait import FootGeometry, GaitPlan
+from walking.planning.gait import GaitPlan
 from walking.robot.ankle_compliance import ComplianceGains
 from walking.robot.description import RobotDescription
 from walking.robot.failure import FailureMonitor
@@ -153,7 +153,7 @@ def build_setup(exp: Experiment) -> HumanoidSetup:
     plan = GaitPlan(
         humanoid_footsteps(exp, geometry),
         PhaseTimings(g.initialize_s, g.single_support_s, g.double_support_s),
-        FootGeometry(g.foot_length_m, g.foot_width_m, g.zmp_scale, g.swing_height_m),
+        g.foot_geometry(),
         com_height=g.com_height_m or summary["com_height"], t_start=g.start_s)
     return HumanoidSetup(description, kin, spec, model, summary, geometry, controller,
                          decide_landing, mass_map, three_mass, plan, stand, terrain)

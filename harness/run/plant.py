@@ -20,7 +20,7 @@ from harness.run.metrics import TrialTrace
 from harness.run.timing import FRAMEWORK, NO_CLOCK, PHYSICS, QP, RECORDING, TRUTH, CycleClock
 from walking.framework import WalkingFramework
 from walking.models import LegBinding, ThreeMassModel
-from walking.planning.gait import FootGeometry, GaitPlan
+from walking.planning.gait import GaitPlan
 from walking.planning.support import distance_outside
 from walking.sim.model_plant import FallCriterion, ModelPlant, PlantObservation, Push
 from walking.state_machine import PhaseTimings
@@ -50,7 +50,7 @@ def gait_plan(exp: Experiment) -> GaitPlan:
     return GaitPlan(
         footsteps(exp),
         PhaseTimings(g.initialize_s, g.single_support_s, g.double_support_s),
-        FootGeometry(g.foot_length_m, g.foot_width_m, g.zmp_scale, g.swing_height_m),
+        g.foot_geometry(),
         com_height=com_height, t_start=g.start_s)
 
 

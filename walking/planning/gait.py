@@ -34,7 +34,7 @@ from walking.exceptions import ModelDefinitionError, check_positive
 from walking.planar import wrap
 from walking.planning.footsteps import Footstep, Side
 from walking.planning.support import convex_hull, foot_corners, inner_box
-from walking.planning.swing import smoothstep
+from walking.planning.swing import swing_height, swing_progress
 from walking.state_machine import PhaseTimings, WalkState, next_state
 
 #: Order of the feet in every per-side array: index 0 is the left foot.
@@ -109,12 +109,18 @@ class FootGeometry:
         width: Sole width [m].
         zmp_scale: Fraction of the sole the ZMP is kept in (the paper: 0.9).
         swing_height: Peak height of the swing foot [m].
+        swing_rise: Fraction of a swing to its apex (``walking.planning.swing``).
+        swing_fall: Fraction of a swing from its apex down.
+        swing_travel_end: Fraction of a swing by which its horizontal travel ends.
     """
 
     length: float = 0.1
     width: float = 0.05
     zmp_scale: float = 0.9
     swing_height: float = 0.05
+    swing_rise: float = 0.5
+    swing_fall: float = 0.5
+    swing_travel_end: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -540,7 +546,7 @@ class GaitPlan:
             stance, moving = self._phase_constants(k)[:2]
             feet[sel, stance] = w_stance
             if phase.state is WalkState.SINGLE_SUPPORT:
-                s = smoothstep(lam)
+                s = swing_progress(lam, self.foot.swing_travel_end)
                 feet[sel, moving] = (1 - s) * w_other + s * w_landing
                 zmp[sel] = w_stance
             else:
@@ -575,7 +581,7 @@ class GaitPlan:
         table = np.array(rows)[which]  # (N, 8)
         ws, wo, wl, middle, to = (table[:, j] for j in range(5))
         stance, moving, kind = (table[:, j].astype(int) for j in range(5, 8))
-        s = smoothstep(lam)
+        s = swing_progress(lam, self.foot.swing_travel_end)
         n = np.arange(index.size)
         feet = np.zeros((index.size, 2))
         feet[n, stance] = ws
@@ -844,6 +850,8 @@ class GaitPlan:
             t0, duration = phase.t_start, phase.duration
             (zf0, zf1), (zt0, zt1) = phase.zmp_from.tolist(), phase.zmp_to.tolist()
             sx, sy = p_stance.tolist()
+            f = self.foot
+            rise, fall, travel_end = f.swing_rise, f.swing_fall, f.swing_travel_end
             for t in times[sel].tolist():
                 lam = (t - t0) / duration
                 lam = 0.0 if lam < 0.0 else (1.0 if lam > 1.0 else lam)  # np.clip
@@ -854,12 +862,14 @@ class GaitPlan:
                 foot[stance], yaw[stance] = (sx, sy, 0.0), phase.stance.yaw
                 if swing is not None:
                     start, travel, z0, z1, peak, turn = swing
-                    along = lam * lam * (3.0 - 2.0 * lam)  # smoothstep
-                    up = 2.0 * lam
+                    h = lam / travel_end
+                    h = h if h < 1.0 else 1.0  # np.minimum
+                    along = h * h * (3.0 - 2.0 * h)  # swing_progress
+                    up = lam / rise
                     up = up if up < 1.0 else 1.0  # np.minimum
-                    down = 2.0 * lam - 1.0
+                    down = (lam - (1.0 - fall)) / fall
                     down = down if down > 0.0 else 0.0  # np.maximum
-                    if lam <= 0.5:
+                    if lam <= rise:
                         z = z0 + up * up * (3.0 - 2.0 * up) * (peak - z0)
                     else:
                         z = peak + down * down * (3.0 - 2.0 * down) * (z1 - peak)
@@ -899,12 +909,12 @@ class GaitPlan:
             foot_yaws[sel, stance] = phase.stance.yaw
             if swing is not None:  # swing_trajectory and swing_height, inline
                 start, travel, z0, z1, peak, turn = swing
+                f = self.foot
                 s = lam[:, 0]
-                along = smoothstep(s)
+                along = swing_progress(s, f.swing_travel_end)
                 feet[sel, moving, :2] = start + along[..., None] * travel
-                rising = z0 + smoothstep(np.minimum(2.0 * s, 1.0)) * (peak - z0)
-                falling = peak + smoothstep(np.maximum(2.0 * s - 1.0, 0.0)) * (z1 - peak)
-                feet[sel, moving, 2] = np.where(s <= 0.5, rising, falling)
+                feet[sel, moving, 2] = swing_height(s, z0, z1, peak - max(z0, z1),
+                                                    f.swing_rise, f.swing_fall)
                 foot_yaws[sel, moving] = phase.other.yaw + along * turn
             else:
                 feet[sel, moving, :2] = p_other

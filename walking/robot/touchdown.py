@@ -45,7 +45,8 @@ from walking.robot.command import PoseTargets
 from walking.state_machine import WalkState
 
 
-def swing_offset(s: float, lift: float, goal: float) -> float:
+def swing_offset(s: float, lift: float, goal: float, rise: float = 0.5,
+                 fall: float = 0.5) -> float:
     """Height [m] to add to the plan's swing foot (planned on flat ground).
 
     The plan's swing rises from 0 to its apex and comes back to 0
@@ -57,8 +58,9 @@ def swing_offset(s: float, lift: float, goal: float) -> float:
         s: Normalised swing phase (clipped to [0, 1]).
         lift: Ground height at lift-off [m].
         goal: Ground height expected at landing [m].
+        rise, fall: The plan's swing profile (``GaitPlan.foot``).
     """
-    return float(swing_height(s, lift, goal, 0.0))
+    return float(swing_height(s, lift, goal, 0.0, rise, fall))
 
 
 @dataclass(frozen=True)
@@ -201,7 +203,9 @@ class TerrainAdaptation:
         if self._touched[i]:
             return _follow(self.soles[i], self.heights[i], dt,
                            self.settings.foot_time_constant_s)
-        return plan_z + swing_offset(s, self._lift[i], self._goal[i])
+        foot = self.plan.foot
+        return plan_z + swing_offset(s, self._lift[i], self._goal[i], foot.swing_rise,
+                                     foot.swing_fall)
 
     def _land(self, i: int, t_landed: float) -> None:
         """The plan's landing of foot ``i``: without contact, its ground is taken
