@@ -294,9 +294,10 @@ class HumanoidRig:
         self._yaw += math.remainder(wyaw - self._last_yaw, 2 * math.pi)
         self._last_yaw = wyaw
         joint_torques = self.backend.joint_torques
-        torque = float(np.abs(joint_torques).max())
-        saturated = int(np.sum(np.abs(joint_torques)
-                               >= SATURATION * self.setup.description.torque_limit))
+        magnitudes = np.abs(joint_torques)
+        torque = float(magnitudes.max())
+        saturated = int(np.count_nonzero(
+            magnitudes >= SATURATION * self.setup.description.torque_limit))
         self._saturated_cycles += saturated > 0
         kin = self.setup.kinematics
         foot_cops = self._feet.cops  # measured this cycle by the foot stabilizers

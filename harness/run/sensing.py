@@ -130,11 +130,17 @@ class SoleCorners:
         g, s = setup.geometry, setup.summary
         half = 0.5 * np.array([s["foot_length"], s["foot_width"]])
         corners = half * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
-        self._local = g.sole_offsets[:, None, :] + corners  # (2, 4, 2) in the foot frames
+        self._local = (g.sole_offsets[:, None, :] + corners).tolist()  # (2, 4, 2), foot frames
 
     def __call__(self, obs: HumanoidObservation) -> np.ndarray:
-        R = obs.true_ft_rotations[:, :2, :2]  # (2, 2, 2)
-        return obs.true_sole_positions[:, None, :2] + np.einsum("fij,fcj->fci", R, self._local)
+        """``soles[:, None, :2] + np.einsum("fij,fcj->fci", R[:, :2, :2], local)`` on
+        floats, as einsum sums (onto zero, term by term): bit for bit (tested)."""
+        return np.array([
+            [(sx + ((0.0 + r00 * lx) + r01 * ly), sy + ((0.0 + r10 * lx) + r11 * ly))
+             for lx, ly in local]
+            for ((r00, r01), (r10, r11)), (sx, sy), local in zip(
+                obs.true_ft_rotations[:, :2, :2].tolist(),
+                obs.true_sole_positions[:, :2].tolist(), self._local, strict=True)])
 
 
 def sliding_speeds(obs: HumanoidObservation, cops: np.ndarray, height: float) -> np.ndarray:

@@ -660,11 +660,14 @@ class GaitPlan:
         Where the capture point may go without a fall: the feet on the ground, the
         foot about to land and the landing of the step after.
         """
-        phase = self.phase_at(t)
+        k = max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)  # phase_at's
+        phase = self.phases[k]
         feet = {phase.stance, phase.other, phase.landing}
-        later = [p for p in self.phases if p.t_start > phase.t_start
-                 and p.state is WalkState.SINGLE_SUPPORT][:1]
-        feet.update(p.landing for p in later)
+        # the phases are in time order: the first single support starting later
+        later = next((p for p in self.phases[k + 1:] if p.t_start > phase.t_start
+                      and p.state is WalkState.SINGLE_SUPPORT), None)
+        if later is not None:
+            feet.add(later.landing)
         corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
         return convex_hull(np.vstack(corners))
 

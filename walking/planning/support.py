@@ -36,22 +36,29 @@ def inner_box(foot: Footstep, length: float, width: float, scale: float = 1.0) -
     return np.array([foot.position - half, foot.position + half])
 
 
-def _cross(u: np.ndarray, v: np.ndarray) -> float:
-    return float(u[0] * v[1] - u[1] * v[0])
-
-
 def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull of 2D points, of shape (k, 2), counter-clockwise (monotone chain)."""
-    pts = np.unique(np.asarray(points, dtype=float), axis=0)
-    if len(pts) <= 2:
-        return pts
+    """Convex hull of 2D points, of shape (k, 2), counter-clockwise (monotone chain).
 
-    def half(sequence: np.ndarray) -> list[np.ndarray]:
-        chain: list[np.ndarray] = []
-        for p in sequence:
-            while len(chain) >= 2 and _cross(chain[-1] - chain[-2], p - chain[-2]) <= 0:
+    On floats: ``np.unique(points, axis=0)``'s rows (sorted, duplicates dropped)
+    and the chain's cross products, bit for bit numpy's (a zero coordinate, where
+    numpy would choose between equal rows of signed zeros, takes numpy's unique)."""
+    rows = np.asarray(points, dtype=float).reshape(-1, 2).tolist()
+    if any(0.0 in row for row in rows):
+        pts = np.unique(np.asarray(points, dtype=float), axis=0).tolist()
+    else:
+        pts = sorted(set(map(tuple, rows)))
+    if len(pts) <= 2:
+        return np.array(pts, dtype=float).reshape(-1, 2)
+
+    def half(sequence: list) -> list:
+        chain: list = []
+        for px, py in sequence:
+            while len(chain) >= 2:
+                (ax, ay), (bx, by) = chain[-2], chain[-1]
+                if not (bx - ax) * (py - ay) - (by - ay) * (px - ax) <= 0:
+                    break
                 chain.pop()
-            chain.append(p)
+            chain.append((px, py))
         return chain
 
     lower, upper = half(pts), half(pts[::-1])
@@ -63,7 +70,7 @@ def distance_outside(point: np.ndarray, hull: np.ndarray) -> float:
 
     On floats: the polygons are a few corners, where numpy's per-call overhead
     is most of the cost."""
-    px, py = (float(v) for v in point[:2])
+    px, py = np.asarray(point, dtype=float)[:2].tolist()
     corners = np.asarray(hull, dtype=float).tolist()
     edges = [(bx - ax, by - ay)
              for (ax, ay), (bx, by) in zip(corners, corners[1:] + corners[:1], strict=True)]

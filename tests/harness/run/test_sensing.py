@@ -90,6 +90,23 @@ def test_sole_corners_turn_and_move_with_each_foot():
                                         [0.05, 0.03]], atol=1e-12)
 
 
+@pytest.mark.parametrize("seed", range(10))
+def test_sole_corners_are_the_einsum_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    setup = fake_setup()
+    corners = SoleCorners(setup)
+    s = setup.summary
+    local = (setup.geometry.sole_offsets[:, None, :] + 0.5 * np.array(
+        [s["foot_length"], s["foot_width"]]) * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]))
+    for _ in range(50):
+        R = rng.normal(size=(2, 3, 3))
+        R[rng.random((2, 3, 3)) < 0.3] = -0.0  # signed zeros: einsum sums onto zero
+        obs = SimpleNamespace(true_ft_rotations=R, true_sole_positions=rng.normal(size=(2, 3)))
+        expected = (obs.true_sole_positions[:, None, :2]
+                    + np.einsum("fij,fcj->fci", R[:, :2, :2], local))
+        assert corners(obs).tobytes() == expected.tobytes()
+
+
 def test_sliding_speed_is_that_of_the_sole_point_under_the_cop():
     from types import SimpleNamespace
 

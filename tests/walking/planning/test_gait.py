@@ -11,7 +11,7 @@ from walking.planning.footsteps import (
     plan_straight_footsteps,
 )
 from walking.planning.gait import FootGeometry, GaitPlan
-from walking.planning.support import distance_outside
+from walking.planning.support import convex_hull, distance_outside, foot_corners
 from walking.state_machine import PhaseTimings, WalkState
 
 TIMINGS = PhaseTimings(initialize_s=0.4, single_support_s=0.6, double_support_s=0.4)
@@ -134,6 +134,18 @@ def test_support_polygon_is_one_foot_in_single_support_and_two_otherwise():
         else:
             assert area > 2 * FOOT.length * FOOT.width
             assert distance_outside(phase.other.position, polygon) == 0.0
+
+
+def test_reach_polygon_joins_the_feet_and_the_next_single_supports_landing():
+    _, plan = _plan(yaw=0.3, n_steps=5)
+    for phase in plan.phases:
+        for t in (phase.t_start, _inside(phase, 0.5) if np.isfinite(phase.duration)
+                  else phase.t_start + 1.0):
+            later = [p for p in plan.phases if p.t_start > phase.t_start
+                     and p.state is S.SINGLE_SUPPORT][:1]
+            expected = {phase.stance, phase.other, phase.landing, *(p.landing for p in later)}
+            corners = np.vstack([foot_corners(f, FOOT.length, FOOT.width) for f in expected])
+            assert plan.reach_polygon(t).tobytes() == convex_hull(corners).tobytes()
 
 
 def test_leg_masses_are_midpoints_of_feet_and_hip():

@@ -87,3 +87,38 @@ def test_inner_box_of_rotated_foot_lies_inside_the_foot(yaw):
         grown = [centre + 1.01 * half * s for s in ([1, 1], [-1, 1], [-1, -1], [1, -1])]
         assert max(distance_outside(c, sole) for c in grown) > 0.0
         np.testing.assert_allclose(half[0] / half[1], 2.0)  # keeps the sole's aspect ratio
+
+
+def _numpy_convex_hull(points):
+    """The monotone chain on numpy rows (np.unique's, numpy's cross products)."""
+    pts = np.unique(np.asarray(points, dtype=float), axis=0)
+    if len(pts) <= 2:
+        return pts
+
+    def half(sequence):
+        chain = []
+        for p in sequence:
+            while len(chain) >= 2:
+                u, v = chain[-1] - chain[-2], p - chain[-2]
+                if not float(u[0] * v[1] - u[1] * v[0]) <= 0:
+                    break
+                chain.pop()
+            chain.append(p)
+        return chain
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_convex_hull_is_numpys_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    feet = [Footstep(*rng.normal(scale=0.2, size=2), rng.uniform(-np.pi, np.pi),
+                     Side.LEFT) for _ in range(4)]
+    corners = np.vstack([foot_corners(f, 0.2, 0.1) for f in feet])
+    for points in (rng.normal(size=(rng.integers(1, 30), 2)), corners, corners[:8],
+                   np.round(rng.normal(size=(30, 2)), 1),  # duplicates, collinear rows
+                   np.vstack([UNIT_SQUARE, -0.0 * UNIT_SQUARE, UNIT_SQUARE[:2]])):
+        hull, expected = convex_hull(points), _numpy_convex_hull(points)
+        assert hull.shape == expected.shape
+        assert hull.tobytes() == expected.tobytes()
