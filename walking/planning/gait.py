@@ -250,6 +250,9 @@ class GaitPlan:
         # (phase index, frame yaw) -> (_box_generation, its two boxes from _boxes):
         # valid while _boxes keeps the entries they came from
         self._phase_boxes: dict[tuple[int, float], tuple[int, tuple]] = {}
+        # shift_response and zmp_boxes of the cached grid rows (_shift_rows, _box_rows)
+        self._shift_memo: tuple | None = None
+        self._box_row_memo: tuple | None = None
 
     def cache_on_grid(self, dt: float) -> None:
         """Remember samples at multiples of ``dt`` [s] (the control period): a
@@ -432,28 +435,12 @@ class GaitPlan:
         robot's heading, where the feet are nearly aligned with its planes.
         """
         times = np.asarray(times, dtype=float)
+        rows = self._cache_rows(times)
+        if rows is not None and rows[0] + rows[1] <= self._rows["_phase"].size:
+            return self._box_rows(*rows, yaw)
         index, lams = self._index_and_lam(times)
-        if lams is not None:  # on the grid: every phase's boxes at once
-            phases, lengths = self._grid_runs(index)
-            ry = round(float(yaw), 12)
-            ends = []
-            for k in phases:
-                pair = self._phase_boxes.get((k, ry))
-                if pair is None or pair[0] != self._box_generation:
-                    (a, b), (ha, hb) = self.phases[k].box_feet, self._box_feet_hashes(k)
-                    start = self._box_in(a, yaw, ha)
-                    # the same feet again: _box_in would find what it just returned
-                    end = start if ha == hb and a == b else self._box_in(b, yaw, hb)
-                    pair = (self._box_generation, (start, end))
-                    if len(self._phase_boxes) > 4096:
-                        self._phase_boxes.clear()
-                    self._phase_boxes[(k, ry)] = pair
-                ends.append(pair[1])
-            which = np.repeat(np.arange(len(phases)), lengths)
-            start, end = np.array(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
-            lam = lams[:, None]
-            box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
-            return box[:, 0].copy(), box[:, 1].copy()
+        if lams is not None:
+            return self._grid_boxes(index, lams, yaw)
         runs = self._runs(times, index)
         lower, upper = np.zeros((times.size, 2)), np.zeros((times.size, 2))
         for k, sel in runs:
@@ -463,6 +450,63 @@ class GaitPlan:
             box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
             lower[sel], upper[sel] = box[:, 0], box[:, 1]
         return lower, upper
+
+    def _box_rows(self, first: int, n: int, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`zmp_boxes` of the cached grid rows ``first`` to ``first + n``.
+
+        A row's box is its phase's two boxes (from ``_boxes``) mixed by its
+        fraction, the same operations in any batch; so the rows are kept for the
+        frame (yaw to 1e-12 rad) and only those that enter are computed, up to
+        the end of the last phase they reach: each phase's boxes are found when
+        it first enters, as they would be without the rows kept. The rows go
+        when the cache's rows change (grown, cut by a replan, or reset) or
+        ``_boxes`` is cleared (a new ``_box_generation``).
+        """
+        ry = round(float(yaw), 12)
+        phase_rows = self._rows["_phase"]
+        memo = self._box_row_memo  # (ry, phase rows, generation, first row, lower, upper)
+        valid = (memo is not None and memo[0] == ry and memo[1] is phase_rows
+                 and memo[2] == self._box_generation and memo[3] <= first)
+        end = memo[3] + len(memo[4]) if valid else first
+        if not valid or end < first + n:
+            start = end if end >= first else first
+            last = int(phase_rows[first + n - 1])
+            stop = int(np.searchsorted(phase_rows, last, "right"))  # the phase's end
+            generation = self._box_generation  # the boxes the rows come from
+            lower, upper = self._grid_boxes(phase_rows[start:stop],
+                                            self._rows["_lam"][start:stop], yaw)
+            if start > first:  # the rows kept from first on, then the new ones
+                a = first - memo[3]
+                lower = np.concatenate([memo[4][a:], lower])
+                upper = np.concatenate([memo[5][a:], upper])
+            memo = self._box_row_memo = (ry, phase_rows, generation, first, lower, upper)
+        a = first - memo[3]
+        return memo[4][a:a + n].copy(), memo[5][a:a + n].copy()
+
+    def _grid_boxes(self, index: np.ndarray, lams: np.ndarray, yaw: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`zmp_boxes` of samples on the grid, in the phases ``index`` (N,)
+        (sorted) at fractions ``lams`` (N,): every phase's boxes at once."""
+        phases, lengths = self._grid_runs(index)
+        ry = round(float(yaw), 12)
+        ends = []
+        for k in phases:
+            pair = self._phase_boxes.get((k, ry))
+            if pair is None or pair[0] != self._box_generation:
+                (a, b), (ha, hb) = self.phases[k].box_feet, self._box_feet_hashes(k)
+                start = self._box_in(a, yaw, ha)
+                # the same feet again: _box_in would find what it just returned
+                end = start if ha == hb and a == b else self._box_in(b, yaw, hb)
+                pair = (self._box_generation, (start, end))
+                if len(self._phase_boxes) > 4096:
+                    self._phase_boxes.clear()
+                self._phase_boxes[(k, ry)] = pair
+            ends.append(pair[1])
+        which = np.repeat(np.arange(len(phases)), lengths)
+        start, end = np.array(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
+        lam = lams[:, None]
+        box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
+        return box[:, 0].copy(), box[:, 1].copy()
 
     def _box_feet_hashes(self, k: int) -> tuple[int, int]:
         """The hashes of phase ``k``'s two ``box_feet`` (computed once per layout)."""
@@ -525,9 +569,13 @@ class GaitPlan:
 
         Returns:
             Each foot's displacement (N, 2) and the ZMP reference's (N,), which its
-            box shares, per metre of the footstep's [m/m].
+            box shares, per metre of the footstep's [m/m] (read-only views where
+            ``times`` is a :meth:`window`'s: see :meth:`_shift_rows`).
         """
         times = np.asarray(times, dtype=float)
+        rows = self._cache_rows(times)
+        if rows is not None and rows[0] + rows[1] <= self._rows["_phase"].size:
+            return self._shift_rows(*rows, footstep)
         feet, zmp = np.zeros((times.size, 2)), np.zeros(times.size)
         index, lams = self._index_and_lam(times)
         if lams is not None:
@@ -554,6 +602,25 @@ class GaitPlan:
                 else:  # standing between the feet
                     zmp[sel] = middle
         return feet, zmp
+
+    def _shift_rows(self, first: int, n: int, footstep: int) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`shift_response` of the cached grid rows ``first`` to ``first + n``, as
+        read-only views: each row is its own phase's and fraction's alone (the same
+        operations in any batch), so a footstep's rows are computed once for the
+        ``2 n`` rows from ``first`` (the windows of the cycles after, while they fit),
+        until the cache's rows change (grown, cut by a replan, or reset)."""
+        phase_rows = self._rows["_phase"]
+        memo = self._shift_memo
+        if (memo is None or memo[0] != footstep or memo[2] is not phase_rows
+                or not memo[1] <= first <= first + n <= memo[1] + memo[4].size):
+            span = slice(first, first + 2 * n)
+            feet, zmp = self._shift_on_grid(phase_rows[span], self._rows["_lam"][span],
+                                            footstep)
+            feet.setflags(write=False)
+            zmp.setflags(write=False)
+            memo = self._shift_memo = (footstep, first, phase_rows, feet, zmp)
+        a = first - memo[1]
+        return memo[3][a:a + n], memo[4][a:a + n]
 
     def _shift_on_grid(self, index: np.ndarray, lam: np.ndarray, footstep: int
                        ) -> tuple[np.ndarray, np.ndarray]:

@@ -236,3 +236,59 @@ def test_times_off_the_grid_or_not_finite_are_computed():
             on_grid = k.min() >= 0 and np.allclose(k * 0.02, times, rtol=0.0, atol=1e-9)
             plain = _reference_sample(plan, 0.02 * k if on_grid else times)
             _same(plan.sample(times), plain)
+
+
+def test_the_shift_response_of_windows_is_the_windows_own_bit_for_bit():
+    """The rows kept per footstep (shift_response of a window's times) are what the
+    window's own samples give, across cycles, footsteps, cache growth and replans."""
+    plan, fresh = _turning_plan(n=20), _turning_plan(n=20)
+    plan.cache_on_grid(0.02)
+    grid = 0.02 * np.arange(-1, 83)
+    for cycle in range(1, 400):  # from the first cycle whose window is on the grid
+        t = 0.02 * cycle
+        sample, _ = plan.window(t + grid)
+        step = plan.phase_at(t).step
+        if cycle == 150:  # a replan beyond the window, as the framework's
+            first = plan.phase_at(t + grid[-1]).step + 3
+            f = plan.footsteps[first]
+            plan.replace_footsteps(first, [Footstep(f.x + 0.01, f.y, f.yaw, f.side),
+                                           *plan.footsteps[first + 1:]])
+            fresh.replace_footsteps(first, plan.footsteps[first:])
+            sample, _ = plan.window(t + grid)
+        for footstep in (step + 2, step + 3):
+            feet, zmp = plan.shift_response(sample.times, footstep)
+            expected = fresh.shift_response(sample.times.copy(), footstep)
+            assert not feet.flags.writeable
+            assert feet.tobytes() == expected[0].tobytes()
+            assert zmp.tobytes() == expected[1].tobytes()
+
+
+@pytest.mark.parametrize("turning", [False, True])
+def test_the_zmp_boxes_of_windows_are_the_windows_own_bit_for_bit(turning):
+    """The rows kept per frame (zmp_boxes of a window's times) are what the window's
+    own times give, through frames that stay, jitter below 1e-12 rad or change
+    every cycle (clearing the boxes' cache), cache growth and a replan."""
+    plan, fresh = _turning_plan(n=60), _turning_plan(n=60)
+    plan.cache_on_grid(0.02)
+    fresh.cache_on_grid(0.02)
+    grid = 0.02 * np.arange(0, 82)
+    rng = np.random.default_rng(3)
+    generations = set()
+    for cycle in range(1, 1300):
+        t = 0.02 * cycle
+        sample, _ = plan.window(t + grid)
+        if cycle == 150:  # a replan beyond the window, as the framework's
+            first = plan.phase_at(t + grid[-1]).step + 3
+            f = plan.footsteps[first]
+            plan.replace_footsteps(first, [Footstep(f.x + 0.01, f.y, f.yaw, f.side),
+                                           *plan.footsteps[first + 1:]])
+            fresh.replace_footsteps(first, plan.footsteps[first:])
+            sample, _ = plan.window(t + grid)
+        yaw = (rng.uniform(-1.0, 1.0) if turning and cycle % 3 else 0.1 * (cycle // 40)
+               + rng.choice([0.0, 1e-14]))
+        lower, upper = plan.zmp_boxes(sample.times, yaw)
+        expected = fresh.zmp_boxes(sample.times.copy(), yaw)
+        assert lower.tobytes() == expected[0].tobytes()
+        assert upper.tobytes() == expected[1].tobytes()
+        generations.add(plan._box_generation)
+    assert len(generations) > 1 if turning else generations == {0}
