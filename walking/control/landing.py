@@ -68,8 +68,12 @@ def min_jerk(state: np.ndarray, duration: float, times: np.ndarray
     rest = t > T  # landed: no more motion
     if rest.any():
         d1[rest], d2[rest] = 0.0, 0.0
-    free = np.stack([powers @ c, d1 @ c, d2 @ c], axis=-1)  # (n, 2, 3)
-    basis = np.stack([powers @ _BASIS, d1 @ _BASIS, d2 @ _BASIS], axis=-1)  # (n, 3)
+    # np.stack's (C order, the same values), filled in place
+    free = np.empty((t.size, 2, 3))
+    basis = np.empty((t.size, 3))
+    for j, derivative in enumerate((powers, d1, d2)):
+        free[:, :, j] = derivative @ c
+        basis[:, j] = derivative @ _BASIS
     return free, basis
 
 

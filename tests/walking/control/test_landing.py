@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from walking.control.landing import SwingCorrection, min_jerk
+from walking.control.landing import _BASIS, _D1, _D2, _EXPONENTS, SwingCorrection, min_jerk
 from walking.exceptions import ModelDefinitionError
 
 STATE = np.array([[0.01, 0.2, -1.0], [0.0, -0.1, 0.5]])
@@ -44,3 +44,35 @@ def test_the_correction_is_carried_to_its_target():
 def test_a_landing_in_the_past_is_refused():
     with pytest.raises(ModelDefinitionError):
         min_jerk(STATE, 0.0, np.zeros(1))
+
+
+def _stacked_min_jerk(state, duration, times):
+    """min_jerk as first written: its three rows per plane by np.stack."""
+    T, t = float(duration), np.asarray(times, dtype=float)
+    s = np.clip(t / T, 0.0, 1.0)
+    T2 = T**2
+    columns = [(p0, v0 * T, 0.5 * a0 * T2, -10 * p0 - 6 * v0 * T - 1.5 * a0 * T2,
+                15 * p0 + 8 * v0 * T + 1.5 * a0 * T2, -6 * p0 - 3 * v0 * T - 0.5 * a0 * T2)
+               for p0, v0, a0 in np.asarray(state, dtype=float)[:, :3].tolist()]
+    c = np.array(columns).T.copy()
+    powers = s[:, None] ** _EXPONENTS
+    d1 = np.zeros_like(powers)
+    d1[:, 1:] = _D1 * powers[:, :-1] / T
+    d2 = np.zeros_like(powers)
+    d2[:, 2:] = _D2 * powers[:, :-2] / T2
+    rest = t > T
+    if rest.any():
+        d1[rest], d2[rest] = 0.0, 0.0
+    return (np.stack([powers @ c, d1 @ c, d2 @ c], axis=-1),
+            np.stack([powers @ _BASIS, d1 @ _BASIS, d2 @ _BASIS], axis=-1))
+
+
+@pytest.mark.parametrize("n", [1, 5, 81])
+def test_min_jerk_is_the_stacked_one_bit_for_bit(n):
+    rng = np.random.default_rng(n)
+    for _ in range(200):
+        state, T = rng.normal(size=(2, 3)), rng.uniform(0.001, 0.5)
+        times = 0.02 * np.arange(n) if n > 1 else rng.uniform(0.0, 0.6, 1)
+        for got, expected in zip(min_jerk(state, T, times), _stacked_min_jerk(state, T, times),
+                                 strict=True):
+            assert got.flags.c_contiguous and got.tobytes() == expected.tobytes()
