@@ -294,9 +294,11 @@ class GaitPlan:
             raise ModelDefinitionError("replanned footsteps must alternate sides")
         # phases of steps before first - 3 stay as they were (step k lands footstep
         # k + 2, and the last step's double support changes when steps are added)
-        kept = next((p.t_start for p in self.phases if p.step >= first - 3), np.inf)
+        j = next((k for k, p in enumerate(self.phases) if p.step >= first - 3),
+                 len(self.phases))
+        kept = self.phases[j].t_start if j < len(self.phases) else np.inf
         self.footsteps = new
-        self.phases = self._lay_out(self._t_start)
+        self.phases = self._lay_out(self._t_start, j)
         self._set_starts()
         if self._cache is not None:  # keep the cached samples of the unchanged phases
             n = int(np.ceil(kept / self._grid - 1e-9)) if np.isfinite(kept) else None
@@ -378,17 +380,32 @@ class GaitPlan:
             low, high = (mid, high) if ok else (low, mid)
         return np.array([center - low * half, center + low * half])
 
-    def _lay_out(self, t_start: float) -> list[Phase]:
+    def _lay_out(self, t_start: float, kept: int = 0) -> list[Phase]:
+        """The phases from the footsteps; the first ``kept`` phases of the present
+        layout are kept (their footsteps unchanged) and the layout goes on from the
+        last of them, as it went on from there before (from the second on: the
+        initial IDLE and INITIALIZE lay out alike)."""
         f = self.footsteps
-        stance, other = f[0], f[1]
-        i_stance, i_other = 0, 1
-        middle = 0.5 * (stance.position + other.position)
-        pair = self._plan_pair_box(stance, other)
-        phases = [Phase(WalkState.IDLE, 0.0, t_start, -1, stance, other, other,
-                        middle, middle, pair, pair, (0, 1, 1),
-                        ((stance, other), (stance, other)))]
-        state, t, step, remaining = WalkState.IDLE, t_start, -1, self.n_steps
-        landing, i_landing = other, 1  # no step yet: the other foot stays where it is
+        if kept >= 2:
+            phases = self.phases[:kept]
+            previous = phases[-1]
+            state, step = previous.state, previous.step
+            t = previous.t_start + previous.duration
+            # the loop's feet after that phase (after a DOUBLE_SUPPORT, the next
+            # step sets ``other`` anew)
+            stance, other, landing = previous.stance, previous.other, previous.landing
+            i_stance, i_other, i_landing = previous.indices
+            remaining = self.n_steps - (step + 1)  # each single support counts one
+        else:
+            stance, other = f[0], f[1]
+            i_stance, i_other = 0, 1
+            middle = 0.5 * (stance.position + other.position)
+            pair = self._plan_pair_box(stance, other)
+            phases = [Phase(WalkState.IDLE, 0.0, t_start, -1, stance, other, other,
+                            middle, middle, pair, pair, (0, 1, 1),
+                            ((stance, other), (stance, other)))]
+            state, t, step, remaining = WalkState.IDLE, t_start, -1, self.n_steps
+            landing, i_landing = other, 1  # no step yet: the other foot stays where it is
         while True:
             state = next_state(state, np.inf, self.timings, True, remaining)
             duration = self.timings.duration(state)

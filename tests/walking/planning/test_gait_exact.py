@@ -10,7 +10,7 @@ import pytest
 
 from walking.planar import wrap
 from walking.planning.footsteps import Footstep, Side, plan_footsteps_from_commands
-from walking.planning.gait import FootGeometry, GaitPlan, GaitSample, side_index
+from walking.planning.gait import FootGeometry, GaitPlan, GaitSample, Phase, side_index
 from walking.planning.hip_reference import lipm_hip_segment
 from walking.planning.support import convex_hull, distance_outside, foot_corners
 from walking.planning.swing import smoothstep, swing_trajectory
@@ -292,3 +292,32 @@ def test_the_zmp_boxes_of_windows_are_the_windows_own_bit_for_bit(turning):
         assert upper.tobytes() == expected[1].tobytes()
         generations.add(plan._box_generation)
     assert len(generations) > 1 if turning else generations == {0}
+
+
+def _same_phases(a, b):
+    fields = Phase.__dataclass_fields__
+    return len(a) == len(b) and all(
+        all(np.asarray(getattr(p, f)).tobytes() == np.asarray(getattr(q, f)).tobytes()
+            if isinstance(getattr(p, f), np.ndarray) else getattr(p, f) == getattr(q, f)
+            for f in fields)
+        for p, q in zip(a, b, strict=True))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_replan_lays_out_the_phases_a_new_plan_would(seed):
+    """replace_footsteps keeps the phases before the replaced steps and lays out the
+    rest from there: the phases of a plan made anew, bit for bit."""
+    rng = np.random.default_rng(seed)
+    plan = _turning_plan(n=12)
+    for _ in range(15):
+        first = int(rng.integers(2, len(plan.footsteps) + 1))
+        tail = [Footstep(f.x + rng.normal(scale=0.01), f.y, f.yaw + rng.normal(scale=0.05),
+                         f.side) for f in plan.footsteps[first:]]
+        change = rng.integers(-1, 2)  # two steps dropped, none, or two added
+        if change < 0 and len(tail) > 2:
+            tail = tail[:-2]
+        elif change > 0 and len(tail) >= 2:
+            tail += [Footstep(f.x + 0.1, f.y, f.yaw, f.side) for f in tail[-2:]]
+        plan.replace_footsteps(first, tail)
+        anew = GaitPlan(plan.footsteps, plan.timings, plan.foot, 0.509, t_start=0.2)
+        assert _same_phases(plan.phases, anew.phases)
