@@ -241,7 +241,7 @@ class PlantCommand:
             return jerks, jerks
         t = self.model.torso_index
         torso = np.stack([s.predicted_states[:, 3 * t] for s in solutions])  # (plane, N_p)
-        feet = np.moveaxis(cycle.feet, 0, -1)  # (side, plane, N_p)
+        feet = cycle.feet.transpose(1, 2, 0)  # (side, plane, N_p): np.moveaxis(feet, 0, -1)
         leg_jerks = self._follower.jerk(self._legs, 0.5 * (feet + torso))  # (side, plane)
         self._legs = self._follower.step(self._legs, leg_jerks)
         jerks[:, 0], jerks[:, 2] = leg_jerks[0], leg_jerks[1]
@@ -537,7 +537,7 @@ class WalkingFramework:
         if deciding:
             free, basis = min_jerk(self._swing.state, remaining, ahead)
             foot = free
-            free = _turn(-heading, np.moveaxis(free, 1, 0), to_mpc)  # (plane, N_p + 1, 3)
+            free = _turn(-heading, free.transpose(1, 0, 2), to_mpc)  # (plane, N_p + 1, 3)
         else:
             foot = self._swing.trajectory(remaining, ahead)
         offset = offset + k * foot[..., 0] - k_acc * foot[..., 2]
@@ -557,10 +557,10 @@ class WalkingFramework:
         w -= self._gains[other][1] * other_acc[1:]
         gain = w - zmp[2:-1]
         half = footprint
-        legs = 0.5 * np.stack([feet[2:-1, other], basis[1:, 0]])  # (stance, swing)
+        legs = 0.5 * np.array([feet[2:-1, other], basis[1:, 0]])  # (stance, swing)
         decisions = [LandingDecision(
             samples=samples, zmp_gain=gain, leg_basis=legs,
-            leg_free=np.stack([np.zeros(len(gain)), 0.5 * free[p, 1:, 0]]),
+            leg_free=np.array([np.zeros(len(gain)), 0.5 * free[p, 1:, 0]]),
             lower=-half[p], upper=half[p])
             for p in (0, 1)]
         return known, offset, decisions
@@ -592,7 +592,7 @@ class WalkingFramework:
         upper = upper.T - shift
         legs = None
         if self._free:  # the plan's leg masses, midway between each foot and the hip
-            legs = _turn(-heading, np.moveaxis(horizon.leg_masses, 2, 0), to_mpc)
+            legs = _turn(-heading, horizon.leg_masses.transpose(2, 0, 1), to_mpc)
         return [self._plane_references(zmp[p], lower[p], upper[p],
                                        None if legs is None else legs[p], horizon, step,
                                        state, footprint[p] if step >= 0 else 0.0)
@@ -606,7 +606,8 @@ class WalkingFramework:
         columns = {"zmp": zmp}
         if legs is not None:
             columns["stance"], columns["swing"] = by_stance(self._stance, legs[:, 0], legs[:, 1])
-        outputs = np.stack([columns[name] for name in self.model.output_names], axis=1)
+        # np.stack(..., axis=1): the same values, C order
+        outputs = np.array([columns[name] for name in self.model.output_names]).T.copy()
         if "swing" not in columns:  # no swing output: nothing reads these bounds
             swing_lower, swing_upper = self._unbounded
         else:
