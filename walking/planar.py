@@ -20,8 +20,13 @@ def rot2(yaw) -> np.ndarray:
 def rotate(yaw, v, cos_sin: tuple | None = None) -> np.ndarray:
     """Planar vectors ``v`` (..., 2) turned by ``yaw`` (broadcast) [rad]; ``cos_sin``
     is ``(np.cos(yaw), np.sin(yaw))`` where the caller has them."""
-    c, s = (np.cos(yaw), np.sin(yaw)) if cos_sin is None else cos_sin
     v = np.asarray(v, dtype=float)
+    if cos_sin is None and isinstance(yaw, float) and v.shape == (2,):
+        # one angle, one vector: on floats (libm's cos and sin, which are numpy's)
+        c, s = math.cos(yaw), math.sin(yaw)
+        x, y = v.tolist()
+        return np.array([c * x - s * y, s * x + c * y])
+    c, s = (np.cos(yaw), np.sin(yaw)) if cos_sin is None else cos_sin
     x, y = v[..., 0], v[..., 1]
     a, b = c * x - s * y, s * x + c * y
     out = np.empty(np.shape(a) + (2,))
