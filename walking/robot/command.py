@@ -56,6 +56,13 @@ class PoseTargets:
     single_support: np.ndarray
     stance: np.ndarray
 
+    def moved(self, ankles: np.ndarray, waist: np.ndarray | None = None) -> "PoseTargets":
+        """These targets with other ankles (k, 2, 3) (and waist (k, 3)) [m]:
+        ``dataclasses.replace``'s, without its overhead (~5 -> ~2 us)."""
+        return PoseTargets(self.times, self.waist if waist is None else waist,
+                           self.waist_yaw, ankles, self.foot_yaws, self.soles, self.zmp,
+                           self.single_support, self.stance)
+
     def support_loads(self, j: int, zmp: np.ndarray | None = None
                       ) -> tuple[np.ndarray, np.ndarray]:
         """How the plan shares the weight between the feet at instant ``j``.

@@ -17,7 +17,7 @@ shared by the ZMP the caller gives (the MPC's). :attr:`FootStabilizers.telemetry
 holds what each did this period. Numpy only; per-foot arrays are (left, right).
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -98,7 +98,7 @@ class FootStabilizers:
         self.telemetry["dfz_force_error_n"] = float(self.force_difference.error)
         ankles = targets.ankles.copy()
         ankles[:, :, 2] += lift
-        return replace(targets, ankles=ankles)
+        return targets.moved(ankles)
 
     def adjust_joints(self, t: float, dt: float, q: np.ndarray, targets: PoseTargets,
                       cops: np.ndarray, joint_positions: np.ndarray,

@@ -35,7 +35,7 @@ on the robot's targets, after the model's command. Per-side arrays are ordered
 (left, right); heights are [m], times [s], forces [N].
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -168,7 +168,7 @@ class TerrainAdaptation:
                                         st.waist_time_constant_s)
             waist[j, 2] += self.waist_offset
         self._last_time = last
-        return replace(targets, ankles=ankles, waist=waist)
+        return targets.moved(ankles, waist)
 
     def settle(self, i: int, time: float, ankle_heights: np.ndarray) -> None:
         """Foot ``i`` has settled on the ground: its ground is where the encoders

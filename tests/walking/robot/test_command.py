@@ -1,5 +1,7 @@
 """The humanoid command strategy, without a simulator."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -114,3 +116,16 @@ def test_the_framework_drives_the_humanoid_strategy(model):
     # minus its offset from the waist.
     waist = measured[:, 1] - mass_map.torso_offset
     np.testing.assert_allclose(targets.waist[0, :2], waist, atol=1e-3)
+
+
+def test_moved_targets_are_dataclasses_replace():
+    rng = np.random.default_rng(0)
+    targets = PoseTargets(*(rng.normal(size=shape) for shape in (
+        (3,), (3, 3), (3,), (3, 2, 3), (3, 2), (3, 2, 3), (3, 2))),
+        np.array([True, False, True]), np.array([0, 1, 0]))
+    ankles, waist = rng.normal(size=(3, 2, 3)), rng.normal(size=(3, 3))
+    for got, expected in ((targets.moved(ankles), dataclasses.replace(targets, ankles=ankles)),
+                          (targets.moved(ankles, waist),
+                           dataclasses.replace(targets, ankles=ankles, waist=waist))):
+        assert all(getattr(got, f) is getattr(expected, f)
+                   for f in PoseTargets.__dataclass_fields__)
