@@ -43,6 +43,11 @@ SIDES = (Side.LEFT, Side.RIGHT)
 _CORNERS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
 #: Memoised boxes kept at most (a long walk turns through many frames).
 _MEMO_SIZE = 4096
+#: Grid samples the cache grows by beyond what is asked: a replan (every touchdown,
+#: where the command moves the landing) cuts the cache back to before the step it
+#: changes, so most of a longer lead would be sampled only to be dropped. Each
+#: sample is computed alone (the same values in any batch).
+_GROW_AHEAD = 64
 
 
 def side_index(side: Side) -> int:
@@ -841,7 +846,7 @@ class GaitPlan:
         need = int(k.max()) + 1
         fields = GaitSample.__dataclass_fields__
         if need > have:
-            grown = self._sample(self._grid * np.arange(have, need + 256))  # 256 ahead
+            grown = self._sample(self._grid * np.arange(have, need + _GROW_AHEAD))
             rows = self._phase_rows(grown.times)
             rows.update({name: derive(grown) for name, derive in self._derive.items()})
             if self._cache is None:

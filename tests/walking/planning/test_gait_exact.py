@@ -321,3 +321,20 @@ def test_a_replan_lays_out_the_phases_a_new_plan_would(seed):
         plan.replace_footsteps(first, tail)
         anew = GaitPlan(plan.footsteps, plan.timings, plan.foot, 0.509, t_start=0.2)
         assert _same_phases(plan.phases, anew.phases)
+
+
+def test_samples_are_the_same_in_any_batch():
+    """What lets the grid cache grow by any lead: each sample alone decides its values
+    (split at random, the batches give the whole's bytes)."""
+    plan = _turning_plan(turn=0.3, n=20)
+    times = 0.02 * np.arange(0, int(plan.end_time / 0.02) + 60)
+    whole = plan.sample(times)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        cuts = np.sort(rng.choice(np.arange(1, times.size), size=rng.integers(1, 30),
+                                  replace=False))
+        parts = [plan.sample(times[a:b]) for a, b in zip([0, *cuts], [*cuts, times.size],
+                                                         strict=True)]
+        for f in GaitSample.__dataclass_fields__:
+            joined = np.concatenate([getattr(p, f) for p in parts])
+            assert joined.tobytes() == getattr(whole, f).tobytes(), f
