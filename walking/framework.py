@@ -64,6 +64,8 @@ from walking.state_machine import WalkingStateMachine, WalkState
 #: many samples remain to it: a landing in the next samples is already fixed by
 #: the foot's motion, and the row would only be ill-conditioned.
 LANDING_MIN_SAMPLES = 3
+#: The state as the samples' int arrays hold it (the same booleans, ~4 -> ~1 us).
+_DOUBLE_SUPPORT = int(WalkState.DOUBLE_SUPPORT)
 
 
 @dataclass(frozen=True)
@@ -170,7 +172,8 @@ class FootCorrection:
         if self.side is not None:
             correction = SwingCorrection()
             correction.state, correction.target = self.state, self.target
-            out[:, self.side] = correction.trajectory(self.remaining, times_ahead)[..., 0]
+            out[:, self.side] = correction.trajectory(self.remaining, times_ahead,
+                                                      derivatives=False)[..., 0]
         return out
 
 
@@ -615,7 +618,7 @@ class WalkingFramework:
             swing_upper = np.full(outputs.shape[0], np.inf)
         if "swing" in columns and state is WalkState.SINGLE_SUPPORT:
             landing = np.flatnonzero((horizon.step == step)
-                                     & (horizon.state == WalkState.DOUBLE_SUPPORT))
+                                     & (horizon.state == _DOUBLE_SUPPORT))
             # eq. (11): the swing mass lands within reach; the mass moves half as
             # far as its foot, whose centre must land on its planned footprint.
             if landing.size and landing[0] >= LANDING_MIN_SAMPLES:

@@ -32,7 +32,7 @@ _D2 = _EXPONENTS[2:] * (_EXPONENTS[2:] - 1)
 _BASIS = np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])  # 10 s^3 - 15 s^4 + 6 s^5
 
 
-def min_jerk(state: np.ndarray, duration: float, times: np.ndarray
+def min_jerk(state: np.ndarray, duration: float, times: np.ndarray, derivatives: bool = True
              ) -> tuple[np.ndarray, np.ndarray]:
     """The quintic from ``state`` to ``(D, 0, 0)`` after ``duration``, split in ``D``.
 
@@ -40,10 +40,13 @@ def min_jerk(state: np.ndarray, duration: float, times: np.ndarray
         state: Present ``(d, d', d'')`` per plane, (2, 3) [m, m/s, m/s^2].
         duration: Time left to the landing [s], positive.
         times: Sample times from now, (n,) [s]; beyond ``duration`` the foot rests.
+        derivatives: With the velocity and acceleration (else the position alone,
+            computed as with them).
 
     Returns:
         ``free`` (n, 2, 3): position, velocity and acceleration per plane when
         landing on ``D = 0``; ``basis`` (n, 3): what one metre of ``D`` adds to them.
+        Without ``derivatives``, (n, 2, 1) and (n, 1).
     """
     if not duration > 0:
         raise ModelDefinitionError(f"the landing must lie ahead, got {duration} s")
@@ -61,6 +64,8 @@ def min_jerk(state: np.ndarray, duration: float, times: np.ndarray
                for p0, v0, a0 in np.asarray(state, dtype=float)[:, :3].tolist()]
     c = np.array(columns).T.copy()  # (6, 2), C order like np.stack's
     powers = s[:, None] ** _EXPONENTS  # (n, 6)
+    if not derivatives:
+        return (powers @ c)[:, :, None], (powers @ _BASIS)[:, None]
     d1 = np.zeros_like(powers)
     d1[:, 1:] = _D1 * powers[:, :-1] / T
     d2 = np.zeros_like(powers)
@@ -118,15 +123,17 @@ class SwingCorrection:
         self.target[:] = 0.0
         self.step = step
 
-    def trajectory(self, remaining: float, times: np.ndarray) -> np.ndarray:
-        """Correction, velocity and acceleration at ``times`` from now, (n, 2, 3),
-        landing ``remaining`` seconds from now on the present target."""
+    def trajectory(self, remaining: float, times: np.ndarray, derivatives: bool = True
+                   ) -> np.ndarray:
+        """Correction, velocity and acceleration at ``times`` from now, (n, 2, 3)
+        (without ``derivatives``: the correction alone, (n, 2, 1)), landing
+        ``remaining`` seconds from now on the present target."""
         n = np.size(times)
         if remaining <= 0:
-            out = np.zeros((n, 2, 3))
+            out = np.zeros((n, 2, 3 if derivatives else 1))
             out[:, :, 0] = self.state[:, 0]
             return out
-        free, basis = min_jerk(self.state, remaining, times)
+        free, basis = min_jerk(self.state, remaining, times, derivatives)
         return free + basis[:, None, :] * self.target[None, :, None]
 
     def advance(self, remaining: float, dt: float) -> None:

@@ -29,6 +29,9 @@ from walking.planning.gait import GaitPlan
 from walking.robot.mass_map import MassMap
 from walking.state_machine import WalkState
 
+#: The state as the samples' int arrays hold it (the same booleans, ~4 -> ~1 us).
+_SINGLE_SUPPORT = int(WalkState.SINGLE_SUPPORT)
+
 
 @dataclass(frozen=True)
 class PoseTargets:
@@ -138,7 +141,7 @@ class WaistFeetCommand:
         waist[:, 2] = g.waist_height
         targets = PoseTargets(times, waist, waist_yaw,
                               g.ankles_of_soles(feet, yaws, cos_sin), yaws,
-                              feet, sample.zmp, sample.state == WalkState.SINGLE_SUPPORT,
+                              feet, sample.zmp, sample.state == _SINGLE_SUPPORT,
                               sample.stance_side)
         return targets, left_torso_right_jerks(self.model, cycle.first_input, cycle.stance)
 

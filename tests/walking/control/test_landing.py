@@ -76,3 +76,20 @@ def test_min_jerk_is_the_stacked_one_bit_for_bit(n):
         for got, expected in zip(min_jerk(state, T, times), _stacked_min_jerk(state, T, times),
                                  strict=True):
             assert got.flags.c_contiguous and got.tobytes() == expected.tobytes()
+
+
+@pytest.mark.parametrize("n", [1, 5, 81])
+def test_positions_alone_are_those_with_the_derivatives_bit_for_bit(n):
+    rng = np.random.default_rng(n)
+    correction = SwingCorrection()
+    for _ in range(200):
+        state, T = rng.normal(size=(2, 3)), rng.uniform(0.001, 0.5)
+        times = 0.02 * np.arange(n) if n > 1 else rng.uniform(0.0, 0.6, 1)
+        free, basis = min_jerk(state, T, times)
+        alone = min_jerk(state, T, times, derivatives=False)
+        assert alone[0].tobytes() == free[..., :1].copy().tobytes()
+        assert alone[1].tobytes() == basis[:, :1].copy().tobytes()
+        correction.state, correction.target = state, rng.normal(size=2)
+        for remaining in (T, 0.0):
+            assert (correction.trajectory(remaining, times, derivatives=False).tobytes()
+                    == correction.trajectory(remaining, times)[..., :1].copy().tobytes())
