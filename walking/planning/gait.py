@@ -302,8 +302,13 @@ class GaitPlan:
         j = next((k for k, p in enumerate(self.phases) if p.step >= first - 3),
                  len(self.phases))
         kept = self.phases[j].t_start if j < len(self.phases) else np.inf
+        same_from = None  # where the footsteps become the present ones again
+        if len(new) == len(self.footsteps):
+            same_from = len(new)
+            while same_from > first and new[same_from - 1] is self.footsteps[same_from - 1]:
+                same_from -= 1
         self.footsteps = new
-        self.phases = self._lay_out(self._t_start, j)
+        self.phases = self._lay_out(self._t_start, j, same_from)
         self._set_starts()
         if self._cache is not None:  # keep the cached samples of the unchanged phases
             n = int(np.ceil(kept / self._grid - 1e-9)) if np.isfinite(kept) else None
@@ -385,12 +390,16 @@ class GaitPlan:
             low, high = (mid, high) if ok else (low, mid)
         return np.array([center - low * half, center + low * half])
 
-    def _lay_out(self, t_start: float, kept: int = 0) -> list[Phase]:
+    def _lay_out(self, t_start: float, kept: int = 0, same_from: int | None = None
+                 ) -> list[Phase]:
         """The phases from the footsteps; the first ``kept`` phases of the present
         layout are kept (their footsteps unchanged) and the layout goes on from the
         last of them, as it went on from there before (from the second on: the
-        initial IDLE and INITIALIZE lay out alike)."""
-        f = self.footsteps
+        initial IDLE and INITIALIZE lay out alike). ``same_from``: the footsteps
+        from that index on are the present layout's (the same objects, as many):
+        from the single support of that step on, which reads those alone, the
+        present phases are kept too."""
+        f, present = self.footsteps, self.phases if same_from is not None else None
         if kept >= 2:
             phases = self.phases[:kept]
             previous = phases[-1]
@@ -420,6 +429,11 @@ class GaitPlan:
                               ((stance, other), (stance,)))
             elif state is WalkState.SINGLE_SUPPORT:
                 step, remaining = step + 1, remaining - 1
+                k = len(phases)
+                if (present is not None and step >= same_from and k < len(present)
+                        and present[k].step == step and present[k].t_start == t
+                        and present[k].state is state):  # footsteps step on: unchanged
+                    return phases + present[k:]
                 if step > 0:  # the foot that just landed supports this step
                     stance, other = landing, stance
                     i_stance, i_other = i_landing, i_stance

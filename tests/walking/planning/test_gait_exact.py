@@ -338,3 +338,21 @@ def test_samples_are_the_same_in_any_batch():
         for f in GaitSample.__dataclass_fields__:
             joined = np.concatenate([getattr(p, f) for p in parts])
             assert joined.tobytes() == getattr(whole, f).tobytes(), f
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_replan_moving_one_footstep_lays_out_the_phases_a_new_plan_would(seed):
+    """As the framework replans at a touchdown: one footstep moved, the later ones the
+    same objects (their phases are kept), bit for bit a plan made anew."""
+    rng = np.random.default_rng(seed)
+    plan = _turning_plan(n=12)
+    for _ in range(15):
+        index = int(rng.integers(2, len(plan.footsteps)))
+        f = plan.footsteps[index]
+        moved = Footstep(f.x + rng.normal(scale=0.01), f.y + rng.normal(scale=0.01), f.yaw,
+                         f.side)
+        last = plan.phases[-1]
+        plan.replace_footsteps(index, [moved, *plan.footsteps[index + 1:]])
+        anew = GaitPlan(plan.footsteps, plan.timings, plan.foot, 0.509, t_start=0.2)
+        assert _same_phases(plan.phases, anew.phases)
+        assert (plan.phases[-1] is last) == (index <= len(plan.footsteps) - 4)
