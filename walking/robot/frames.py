@@ -93,11 +93,13 @@ class Measurement:
     zmp: np.ndarray
     frame: PlanFrame
 
-    @property
+    @cached_property
     def measured(self) -> np.ndarray:
         """The framework's measurement vector: (left, torso, right, ZMP) per plane,
-        of shape (2, 4) [m]."""
-        return np.concatenate([self.masses, self.zmp[None]], axis=0).T
+        of shape (2, 4) [m] (built once per measurement; read-only)."""
+        out = np.concatenate([self.masses, self.zmp[None]], axis=0).T
+        out.setflags(write=False)
+        return out
 
 
 def measure(kin: RobotKinematics, mass_map: MassMap, joint_positions: np.ndarray,
