@@ -103,8 +103,9 @@ class ZmpComparison:
 
     def __init__(self, three_mass: ThreeMassModel, com_height: float, dt: float):
         self._m = three_mass.masses[[0, 1, 2]]  # legs equal: (left, torso, right)
-        self._z = three_mass.heights
-        self._zc, self._dt = com_height, dt
+        self._mz = self._m * three_mass.heights
+        self._total = self._m.sum()
+        self._zc, self._dt2 = com_height, dt**2
         self._history: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
 
     def add(self, t: float, masses: np.ndarray, com: np.ndarray, zmp: np.ndarray
@@ -115,10 +116,9 @@ class ZmpComparison:
         if len(self._history) < 3:
             return None
         (_, x0, c0, _), (t1, x1, c1, z1), (_, x2, c2, _) = self._history
-        a = (x2 - 2 * x1 + x0) / self._dt**2
-        ac = (c2 - 2 * c1 + c0) / self._dt**2
-        M = self._m.sum()
-        three = (self._m @ x1 - (self._m * self._z) @ a / GRAVITY) / M
+        a = (x2 - 2 * x1 + x0) / self._dt2
+        ac = (c2 - 2 * c1 + c0) / self._dt2
+        three = (self._m @ x1 - self._mz @ a / GRAVITY) / self._total
         lipm = c1 - self._zc * ac / GRAVITY
         return {"time": t1, "zmp_measured": z1, "zmp_three_mass": three, "zmp_lipm": lipm}
 
