@@ -238,23 +238,27 @@ def test_times_off_the_grid_or_not_finite_are_computed():
             _same(plan.sample(times), plain)
 
 
-def test_the_shift_response_of_windows_is_the_windows_own_bit_for_bit():
-    """The rows kept per footstep (shift_response of a window's times) are what the
-    window's own samples give, across cycles, footsteps, cache growth and replans."""
-    plan, fresh = _turning_plan(n=20), _turning_plan(n=20)
-    plan.cache_on_grid(0.02)
-    grid = 0.02 * np.arange(-1, 83)
-    for cycle in range(1, 400):  # from the first cycle whose window is on the grid
+def _windows(plan, fresh, grid, cycles):
+    """Each cycle's window of ``plan`` (``grid`` from the cycle's time), from the first
+    cycle on; at cycle 150 both plans replan beyond the window, as the framework does."""
+    for cycle in range(1, cycles):
         t = 0.02 * cycle
-        sample, _ = plan.window(t + grid)
-        step = plan.phase_at(t).step
-        if cycle == 150:  # a replan beyond the window, as the framework's
+        if cycle == 150:
             first = plan.phase_at(t + grid[-1]).step + 3
             f = plan.footsteps[first]
             plan.replace_footsteps(first, [Footstep(f.x + 0.01, f.y, f.yaw, f.side),
                                            *plan.footsteps[first + 1:]])
             fresh.replace_footsteps(first, plan.footsteps[first:])
-            sample, _ = plan.window(t + grid)
+        yield cycle, plan.window(t + grid)[0]
+
+
+def test_the_shift_response_of_windows_is_the_windows_own_bit_for_bit():
+    """The rows kept per footstep (shift_response of a window's times) are what the
+    window's own samples give, across cycles, footsteps, cache growth and replans."""
+    plan, fresh = _turning_plan(n=20), _turning_plan(n=20)
+    plan.cache_on_grid(0.02)
+    for cycle, sample in _windows(plan, fresh, 0.02 * np.arange(-1, 83), 400):
+        step = plan.phase_at(0.02 * cycle).step
         for footstep in (step + 2, step + 3):
             feet, zmp = plan.shift_response(sample.times, footstep)
             expected = fresh.shift_response(sample.times.copy(), footstep)
@@ -271,19 +275,9 @@ def test_the_zmp_boxes_of_windows_are_the_windows_own_bit_for_bit(turning):
     plan, fresh = _turning_plan(n=60), _turning_plan(n=60)
     plan.cache_on_grid(0.02)
     fresh.cache_on_grid(0.02)
-    grid = 0.02 * np.arange(0, 82)
     rng = np.random.default_rng(3)
     generations = set()
-    for cycle in range(1, 1300):
-        t = 0.02 * cycle
-        sample, _ = plan.window(t + grid)
-        if cycle == 150:  # a replan beyond the window, as the framework's
-            first = plan.phase_at(t + grid[-1]).step + 3
-            f = plan.footsteps[first]
-            plan.replace_footsteps(first, [Footstep(f.x + 0.01, f.y, f.yaw, f.side),
-                                           *plan.footsteps[first + 1:]])
-            fresh.replace_footsteps(first, plan.footsteps[first:])
-            sample, _ = plan.window(t + grid)
+    for cycle, sample in _windows(plan, fresh, 0.02 * np.arange(0, 82), 1300):
         yaw = (rng.uniform(-1.0, 1.0) if turning and cycle % 3 else 0.1 * (cycle // 40)
                + rng.choice([0.0, 1e-14]))
         lower, upper = plan.zmp_boxes(sample.times, yaw)
