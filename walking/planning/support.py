@@ -40,10 +40,11 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     """Convex hull of 2D points, of shape (k, 2), counter-clockwise (monotone chain).
 
     On floats: ``np.unique(points, axis=0)``'s rows (sorted, duplicates dropped)
-    and the chain's cross products, bit for bit numpy's (a zero coordinate, where
-    numpy would choose between equal rows of signed zeros, takes numpy's unique)."""
+    and the chain's cross products, bit for bit numpy's (points with a zero or NaN
+    coordinate, where numpy chooses between rows of signed zeros or sorts NaN its
+    own way, take numpy's unique)."""
     rows = np.asarray(points, dtype=float).reshape(-1, 2).tolist()
-    if any(0.0 in row for row in rows):
+    if any(x == 0.0 or y == 0.0 or x != x or y != y for x, y in rows):
         pts = np.unique(np.asarray(points, dtype=float), axis=0).tolist()
     else:
         pts = sorted(set(map(tuple, rows)))

@@ -118,7 +118,8 @@ def test_convex_hull_is_numpys_bit_for_bit(seed):
     corners = np.vstack([foot_corners(f, 0.2, 0.1) for f in feet])
     for points in (rng.normal(size=(rng.integers(1, 30), 2)), corners, corners[:8],
                    np.round(rng.normal(size=(30, 2)), 1),  # duplicates, collinear rows
-                   np.vstack([UNIT_SQUARE, -0.0 * UNIT_SQUARE, UNIT_SQUARE[:2]])):
+                   np.vstack([UNIT_SQUARE, -0.0 * UNIT_SQUARE, UNIT_SQUARE[:2]]),
+                   np.vstack([corners, [[np.nan, 0.3], [0.1, np.nan]]])):
         hull, expected = convex_hull(points), _numpy_convex_hull(points)
         assert hull.shape == expected.shape
-        assert hull.tobytes() == expected.tobytes()
+        assert hull.tobytes() == expected.tobytes()  # NaN too, bit for bit
