@@ -103,8 +103,9 @@ class ZmpComparison:
 
     def __init__(self, three_mass: ThreeMassModel, com_height: float, dt: float):
         self._m = three_mass.masses[[0, 1, 2]]  # legs equal: (left, torso, right)
-        self._z = three_mass.heights
-        self._zc, self._dt = com_height, dt
+        self._mz = self._m * three_mass.heights
+        self._total = self._m.sum()
+        self._zc, self._dt2 = com_height, dt**2
         self._history: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
 
     def add(self, t: float, masses: np.ndarray, com: np.ndarray, zmp: np.ndarray
@@ -115,10 +116,9 @@ class ZmpComparison:
         if len(self._history) < 3:
             return None
         (_, x0, c0, _), (t1, x1, c1, z1), (_, x2, c2, _) = self._history
-        a = (x2 - 2 * x1 + x0) / self._dt**2
-        ac = (c2 - 2 * c1 + c0) / self._dt**2
-        M = self._m.sum()
-        three = (self._m @ x1 - (self._m * self._z) @ a / GRAVITY) / M
+        a = (x2 - 2 * x1 + x0) / self._dt2
+        ac = (c2 - 2 * c1 + c0) / self._dt2
+        three = (self._m @ x1 - self._mz @ a / GRAVITY) / self._total
         lipm = c1 - self._zc * ac / GRAVITY
         return {"time": t1, "zmp_measured": z1, "zmp_three_mass": three, "zmp_lipm": lipm}
 
@@ -130,11 +130,17 @@ class SoleCorners:
         g, s = setup.geometry, setup.summary
         half = 0.5 * np.array([s["foot_length"], s["foot_width"]])
         corners = half * np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
-        self._local = g.sole_offsets[:, None, :] + corners  # (2, 4, 2) in the foot frames
+        self._local = (g.sole_offsets[:, None, :] + corners).tolist()  # (2, 4, 2), foot frames
 
     def __call__(self, obs: HumanoidObservation) -> np.ndarray:
-        R = obs.true_ft_rotations[:, :2, :2]  # (2, 2, 2)
-        return obs.true_sole_positions[:, None, :2] + np.einsum("fij,fcj->fci", R, self._local)
+        """``soles[:, None, :2] + np.einsum("fij,fcj->fci", R[:, :2, :2], local)`` on
+        floats, as einsum sums (onto zero, term by term): bit for bit (tested)."""
+        return np.array([
+            [(sx + ((0.0 + r00 * lx) + r01 * ly), sy + ((0.0 + r10 * lx) + r11 * ly))
+             for lx, ly in local]
+            for ((r00, r01), (r10, r11)), (sx, sy), local in zip(
+                obs.true_ft_rotations[:, :2, :2].tolist(),
+                obs.true_sole_positions[:, :2].tolist(), self._local, strict=True)])
 
 
 def sliding_speeds(obs: HumanoidObservation, cops: np.ndarray, height: float) -> np.ndarray:

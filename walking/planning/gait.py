@@ -43,6 +43,11 @@ SIDES = (Side.LEFT, Side.RIGHT)
 _CORNERS = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]])
 #: Memoised boxes kept at most (a long walk turns through many frames).
 _MEMO_SIZE = 4096
+#: Grid samples the cache grows by beyond what is asked: a replan (every touchdown,
+#: where the command moves the landing) cuts the cache back to before the step it
+#: changes, so most of a longer lead would be sampled only to be dropped. Each
+#: sample is computed alone (the same values in any batch).
+_GROW_AHEAD = 64
 
 
 def side_index(side: Side) -> int:
@@ -256,6 +261,9 @@ class GaitPlan:
         # (phase index, frame yaw) -> (_box_generation, its two boxes from _boxes):
         # valid while _boxes keeps the entries they came from
         self._phase_boxes: dict[tuple[int, float], tuple[int, tuple]] = {}
+        # shift_response and zmp_boxes of the cached grid rows (_shift_rows, _box_rows)
+        self._shift_memo: tuple | None = None
+        self._box_row_memo: tuple | None = None
 
     def cache_on_grid(self, dt: float) -> None:
         """Remember samples at multiples of ``dt`` [s] (the control period): a
@@ -297,9 +305,16 @@ class GaitPlan:
             raise ModelDefinitionError("replanned footsteps must alternate sides")
         # phases of steps before first - 3 stay as they were (step k lands footstep
         # k + 2, and the last step's double support changes when steps are added)
-        kept = next((p.t_start for p in self.phases if p.step >= first - 3), np.inf)
+        j = next((k for k, p in enumerate(self.phases) if p.step >= first - 3),
+                 len(self.phases))
+        kept = self.phases[j].t_start if j < len(self.phases) else np.inf
+        same_from = None  # where the footsteps become the present ones again
+        if len(new) == len(self.footsteps):
+            same_from = len(new)
+            while same_from > first and new[same_from - 1] is self.footsteps[same_from - 1]:
+                same_from -= 1
         self.footsteps = new
-        self.phases = self._lay_out(self._t_start)
+        self.phases = self._lay_out(self._t_start, j, same_from)
         self._set_starts()
         if self._cache is not None:  # keep the cached samples of the unchanged phases
             n = int(np.ceil(kept / self._grid - 1e-9)) if np.isfinite(kept) else None
@@ -381,17 +396,36 @@ class GaitPlan:
             low, high = (mid, high) if ok else (low, mid)
         return np.array([center - low * half, center + low * half])
 
-    def _lay_out(self, t_start: float) -> list[Phase]:
-        f = self.footsteps
-        stance, other = f[0], f[1]
-        i_stance, i_other = 0, 1
-        middle = 0.5 * (stance.position + other.position)
-        pair = self._plan_pair_box(stance, other)
-        phases = [Phase(WalkState.IDLE, 0.0, t_start, -1, stance, other, other,
-                        middle, middle, pair, pair, (0, 1, 1),
-                        ((stance, other), (stance, other)))]
-        state, t, step, remaining = WalkState.IDLE, t_start, -1, self.n_steps
-        landing, i_landing = other, 1  # no step yet: the other foot stays where it is
+    def _lay_out(self, t_start: float, kept: int = 0, same_from: int | None = None
+                 ) -> list[Phase]:
+        """The phases from the footsteps; the first ``kept`` phases of the present
+        layout are kept (their footsteps unchanged) and the layout goes on from the
+        last of them, as it went on from there before (from the second on: the
+        initial IDLE and INITIALIZE lay out alike). ``same_from``: the footsteps
+        from that index on are the present layout's (the same objects, as many):
+        from the single support of that step on, which reads those alone, the
+        present phases are kept too."""
+        f, present = self.footsteps, self.phases if same_from is not None else None
+        if kept >= 2:
+            phases = self.phases[:kept]
+            previous = phases[-1]
+            state, step = previous.state, previous.step
+            t = previous.t_start + previous.duration
+            # the loop's feet after that phase (after a DOUBLE_SUPPORT, the next
+            # step sets ``other`` anew)
+            stance, other, landing = previous.stance, previous.other, previous.landing
+            i_stance, i_other, i_landing = previous.indices
+            remaining = self.n_steps - (step + 1)  # each single support counts one
+        else:
+            stance, other = f[0], f[1]
+            i_stance, i_other = 0, 1
+            middle = 0.5 * (stance.position + other.position)
+            pair = self._plan_pair_box(stance, other)
+            phases = [Phase(WalkState.IDLE, 0.0, t_start, -1, stance, other, other,
+                            middle, middle, pair, pair, (0, 1, 1),
+                            ((stance, other), (stance, other)))]
+            state, t, step, remaining = WalkState.IDLE, t_start, -1, self.n_steps
+            landing, i_landing = other, 1  # no step yet: the other foot stays where it is
         while True:
             state = next_state(state, np.inf, self.timings, True, remaining)
             duration = self.timings.duration(state)
@@ -401,6 +435,11 @@ class GaitPlan:
                               ((stance, other), (stance,)))
             elif state is WalkState.SINGLE_SUPPORT:
                 step, remaining = step + 1, remaining - 1
+                k = len(phases)
+                if (present is not None and step >= same_from and k < len(present)
+                        and present[k].step == step and present[k].t_start == t
+                        and present[k].state is state):  # footsteps step on: unchanged
+                    return phases + present[k:]
                 if step > 0:  # the foot that just landed supports this step
                     stance, other = landing, stance
                     i_stance, i_other = i_landing, i_stance
@@ -438,28 +477,12 @@ class GaitPlan:
         robot's heading, where the feet are nearly aligned with its planes.
         """
         times = np.asarray(times, dtype=float)
+        rows = self._cache_rows(times)
+        if rows is not None and rows[0] + rows[1] <= self._rows["_phase"].size:
+            return self._box_rows(*rows, yaw)
         index, lams = self._index_and_lam(times)
-        if lams is not None:  # on the grid: every phase's boxes at once
-            phases, lengths = self._grid_runs(index)
-            ry = round(float(yaw), 12)
-            ends = []
-            for k in phases:
-                pair = self._phase_boxes.get((k, ry))
-                if pair is None or pair[0] != self._box_generation:
-                    (a, b), (ha, hb) = self.phases[k].box_feet, self._box_feet_hashes(k)
-                    start = self._box_in(a, yaw, ha)
-                    # the same feet again: _box_in would find what it just returned
-                    end = start if ha == hb and a == b else self._box_in(b, yaw, hb)
-                    pair = (self._box_generation, (start, end))
-                    if len(self._phase_boxes) > 4096:
-                        self._phase_boxes.clear()
-                    self._phase_boxes[(k, ry)] = pair
-                ends.append(pair[1])
-            which = np.repeat(np.arange(len(phases)), lengths)
-            start, end = np.array(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
-            lam = lams[:, None]
-            box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
-            return box[:, 0].copy(), box[:, 1].copy()
+        if lams is not None:
+            return self._grid_boxes(index, lams, yaw)
         runs = self._runs(times, index)
         lower, upper = np.zeros((times.size, 2)), np.zeros((times.size, 2))
         for k, sel in runs:
@@ -469,6 +492,63 @@ class GaitPlan:
             box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
             lower[sel], upper[sel] = box[:, 0], box[:, 1]
         return lower, upper
+
+    def _box_rows(self, first: int, n: int, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`zmp_boxes` of the cached grid rows ``first`` to ``first + n``.
+
+        A row's box is its phase's two boxes (from ``_boxes``) mixed by its
+        fraction, the same operations in any batch; so the rows are kept for the
+        frame (yaw to 1e-12 rad) and only those that enter are computed, up to
+        the end of the last phase they reach: each phase's boxes are found when
+        it first enters, as they would be without the rows kept. The rows go
+        when the cache's rows change (grown, cut by a replan, or reset) or
+        ``_boxes`` is cleared (a new ``_box_generation``).
+        """
+        ry = round(float(yaw), 12)
+        phase_rows = self._rows["_phase"]
+        memo = self._box_row_memo  # (ry, phase rows, generation, first row, lower, upper)
+        valid = (memo is not None and memo[0] == ry and memo[1] is phase_rows
+                 and memo[2] == self._box_generation and memo[3] <= first)
+        end = memo[3] + len(memo[4]) if valid else first
+        if not valid or end < first + n:
+            start = end if end >= first else first
+            last = int(phase_rows[first + n - 1])
+            stop = int(np.searchsorted(phase_rows, last, "right"))  # the phase's end
+            generation = self._box_generation  # the boxes the rows come from
+            lower, upper = self._grid_boxes(phase_rows[start:stop],
+                                            self._rows["_lam"][start:stop], yaw)
+            if start > first:  # the rows kept from first on, then the new ones
+                a = first - memo[3]
+                lower = np.concatenate([memo[4][a:], lower])
+                upper = np.concatenate([memo[5][a:], upper])
+            memo = self._box_row_memo = (ry, phase_rows, generation, first, lower, upper)
+        a = first - memo[3]
+        return memo[4][a:a + n].copy(), memo[5][a:a + n].copy()
+
+    def _grid_boxes(self, index: np.ndarray, lams: np.ndarray, yaw: float
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`zmp_boxes` of samples on the grid, in the phases ``index`` (N,)
+        (sorted) at fractions ``lams`` (N,): every phase's boxes at once."""
+        phases, lengths = self._grid_runs(index)
+        ry = round(float(yaw), 12)
+        ends = []
+        for k in phases:
+            pair = self._phase_boxes.get((k, ry))
+            if pair is None or pair[0] != self._box_generation:
+                (a, b), (ha, hb) = self.phases[k].box_feet, self._box_feet_hashes(k)
+                start = self._box_in(a, yaw, ha)
+                # the same feet again: _box_in would find what it just returned
+                end = start if ha == hb and a == b else self._box_in(b, yaw, hb)
+                pair = (self._box_generation, (start, end))
+                if len(self._phase_boxes) > 4096:
+                    self._phase_boxes.clear()
+                self._phase_boxes[(k, ry)] = pair
+            ends.append(pair[1])
+        which = np.repeat(np.arange(len(phases)), lengths)
+        start, end = np.array(ends).transpose(1, 0, 2, 3)[:, which]  # (N, 2, 2) each
+        lam = lams[:, None]
+        box = (1 - lam[:, :, None]) * start + lam[:, :, None] * end
+        return box[:, 0].copy(), box[:, 1].copy()
 
     def _box_feet_hashes(self, k: int) -> tuple[int, int]:
         """The hashes of phase ``k``'s two ``box_feet`` (computed once per layout)."""
@@ -531,9 +611,13 @@ class GaitPlan:
 
         Returns:
             Each foot's displacement (N, 2) and the ZMP reference's (N,), which its
-            box shares, per metre of the footstep's [m/m].
+            box shares, per metre of the footstep's [m/m] (read-only views where
+            ``times`` is a :meth:`window`'s: see :meth:`_shift_rows`).
         """
         times = np.asarray(times, dtype=float)
+        rows = self._cache_rows(times)
+        if rows is not None and rows[0] + rows[1] <= self._rows["_phase"].size:
+            return self._shift_rows(*rows, footstep)
         feet, zmp = np.zeros((times.size, 2)), np.zeros(times.size)
         index, lams = self._index_and_lam(times)
         if lams is not None:
@@ -560,6 +644,25 @@ class GaitPlan:
                 else:  # standing between the feet
                     zmp[sel] = middle
         return feet, zmp
+
+    def _shift_rows(self, first: int, n: int, footstep: int) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`shift_response` of the cached grid rows ``first`` to ``first + n``, as
+        read-only views: each row is its own phase's and fraction's alone (the same
+        operations in any batch), so a footstep's rows are computed once for the
+        ``2 n`` rows from ``first`` (the windows of the cycles after, while they fit),
+        until the cache's rows change (grown, cut by a replan, or reset)."""
+        phase_rows = self._rows["_phase"]
+        memo = self._shift_memo
+        if (memo is None or memo[0] != footstep or memo[2] is not phase_rows
+                or not memo[1] <= first <= first + n <= memo[1] + memo[4].size):
+            span = slice(first, first + 2 * n)
+            feet, zmp = self._shift_on_grid(phase_rows[span], self._rows["_lam"][span],
+                                            footstep)
+            feet.setflags(write=False)
+            zmp.setflags(write=False)
+            memo = self._shift_memo = (footstep, first, phase_rows, feet, zmp)
+        a = first - memo[1]
+        return memo[3][a:a + n], memo[4][a:a + n]
 
     def _shift_on_grid(self, index: np.ndarray, lam: np.ndarray, footstep: int
                        ) -> tuple[np.ndarray, np.ndarray]:
@@ -666,11 +769,14 @@ class GaitPlan:
         Where the capture point may go without a fall: the feet on the ground, the
         foot about to land and the landing of the step after.
         """
-        phase = self.phase_at(t)
+        k = max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)  # phase_at's
+        phase = self.phases[k]
         feet = {phase.stance, phase.other, phase.landing}
-        later = [p for p in self.phases if p.t_start > phase.t_start
-                 and p.state is WalkState.SINGLE_SUPPORT][:1]
-        feet.update(p.landing for p in later)
+        # the phases are in time order: the first single support starting later
+        later = next((p for p in self.phases[k + 1:] if p.t_start > phase.t_start
+                      and p.state is WalkState.SINGLE_SUPPORT), None)
+        if later is not None:
+            feet.add(later.landing)
         corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
         return convex_hull(np.vstack(corners))
 
@@ -760,7 +866,7 @@ class GaitPlan:
         need = int(k.max()) + 1
         fields = GaitSample.__dataclass_fields__
         if need > have:
-            grown = self._sample(self._grid * np.arange(have, need + 256))  # 256 ahead
+            grown = self._sample(self._grid * np.arange(have, need + _GROW_AHEAD))
             rows = self._phase_rows(grown.times)
             rows.update({name: derive(grown) for name, derive in self._derive.items()})
             if self._cache is None:

@@ -10,7 +10,7 @@ import pytest
 
 from walking.planar import wrap
 from walking.planning.footsteps import Footstep, Side, plan_footsteps_from_commands
-from walking.planning.gait import FootGeometry, GaitPlan, GaitSample, side_index
+from walking.planning.gait import FootGeometry, GaitPlan, GaitSample, Phase, side_index
 from walking.planning.hip_reference import lipm_hip_segment
 from walking.planning.support import convex_hull, distance_outside, foot_corners
 from walking.planning.swing import smoothstep, swing_trajectory
@@ -236,3 +236,117 @@ def test_times_off_the_grid_or_not_finite_are_computed():
             on_grid = k.min() >= 0 and np.allclose(k * 0.02, times, rtol=0.0, atol=1e-9)
             plain = _reference_sample(plan, 0.02 * k if on_grid else times)
             _same(plan.sample(times), plain)
+
+
+def _windows(plan, fresh, grid, cycles):
+    """Each cycle's window of ``plan`` (``grid`` from the cycle's time), from the first
+    cycle on; at cycle 150 both plans replan beyond the window, as the framework does."""
+    for cycle in range(1, cycles):
+        t = 0.02 * cycle
+        if cycle == 150:
+            first = plan.phase_at(t + grid[-1]).step + 3
+            f = plan.footsteps[first]
+            plan.replace_footsteps(first, [Footstep(f.x + 0.01, f.y, f.yaw, f.side),
+                                           *plan.footsteps[first + 1:]])
+            fresh.replace_footsteps(first, plan.footsteps[first:])
+        yield cycle, plan.window(t + grid)[0]
+
+
+def test_the_shift_response_of_windows_is_the_windows_own_bit_for_bit():
+    """The rows kept per footstep (shift_response of a window's times) are what the
+    window's own samples give, across cycles, footsteps, cache growth and replans."""
+    plan, fresh = _turning_plan(n=20), _turning_plan(n=20)
+    plan.cache_on_grid(0.02)
+    for cycle, sample in _windows(plan, fresh, 0.02 * np.arange(-1, 83), 400):
+        step = plan.phase_at(0.02 * cycle).step
+        for footstep in (step + 2, step + 3):
+            feet, zmp = plan.shift_response(sample.times, footstep)
+            expected = fresh.shift_response(sample.times.copy(), footstep)
+            assert not feet.flags.writeable
+            assert feet.tobytes() == expected[0].tobytes()
+            assert zmp.tobytes() == expected[1].tobytes()
+
+
+@pytest.mark.parametrize("turning", [False, True])
+def test_the_zmp_boxes_of_windows_are_the_windows_own_bit_for_bit(turning):
+    """The rows kept per frame (zmp_boxes of a window's times) are what the window's
+    own times give, through frames that stay, jitter below 1e-12 rad or change
+    every cycle (clearing the boxes' cache), cache growth and a replan."""
+    plan, fresh = _turning_plan(n=60), _turning_plan(n=60)
+    plan.cache_on_grid(0.02)
+    fresh.cache_on_grid(0.02)
+    rng = np.random.default_rng(3)
+    generations = set()
+    for cycle, sample in _windows(plan, fresh, 0.02 * np.arange(0, 82), 1300):
+        yaw = (rng.uniform(-1.0, 1.0) if turning and cycle % 3 else 0.1 * (cycle // 40)
+               + rng.choice([0.0, 1e-14]))
+        lower, upper = plan.zmp_boxes(sample.times, yaw)
+        expected = fresh.zmp_boxes(sample.times.copy(), yaw)
+        assert lower.tobytes() == expected[0].tobytes()
+        assert upper.tobytes() == expected[1].tobytes()
+        generations.add(plan._box_generation)
+    assert len(generations) > 1 if turning else generations == {0}
+
+
+def _same_phases(a, b):
+    fields = Phase.__dataclass_fields__
+    return len(a) == len(b) and all(
+        all(np.asarray(getattr(p, f)).tobytes() == np.asarray(getattr(q, f)).tobytes()
+            if isinstance(getattr(p, f), np.ndarray) else getattr(p, f) == getattr(q, f)
+            for f in fields)
+        for p, q in zip(a, b, strict=True))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_replan_lays_out_the_phases_a_new_plan_would(seed):
+    """replace_footsteps keeps the phases before the replaced steps and lays out the
+    rest from there: the phases of a plan made anew, bit for bit."""
+    rng = np.random.default_rng(seed)
+    plan = _turning_plan(n=12)
+    for _ in range(15):
+        first = int(rng.integers(2, len(plan.footsteps) + 1))
+        tail = [Footstep(f.x + rng.normal(scale=0.01), f.y, f.yaw + rng.normal(scale=0.05),
+                         f.side) for f in plan.footsteps[first:]]
+        change = rng.integers(-1, 2)  # two steps dropped, none, or two added
+        if change < 0 and len(tail) > 2:
+            tail = tail[:-2]
+        elif change > 0 and len(tail) >= 2:
+            tail += [Footstep(f.x + 0.1, f.y, f.yaw, f.side) for f in tail[-2:]]
+        plan.replace_footsteps(first, tail)
+        anew = GaitPlan(plan.footsteps, plan.timings, plan.foot, 0.509, t_start=0.2)
+        assert _same_phases(plan.phases, anew.phases)
+
+
+def test_samples_are_the_same_in_any_batch():
+    """What lets the grid cache grow by any lead: each sample alone decides its values
+    (split at random, the batches give the whole's bytes)."""
+    plan = _turning_plan(turn=0.3, n=20)
+    times = 0.02 * np.arange(0, int(plan.end_time / 0.02) + 60)
+    whole = plan.sample(times)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        cuts = np.sort(rng.choice(np.arange(1, times.size), size=rng.integers(1, 30),
+                                  replace=False))
+        parts = [plan.sample(times[a:b]) for a, b in zip([0, *cuts], [*cuts, times.size],
+                                                         strict=True)]
+        for f in GaitSample.__dataclass_fields__:
+            joined = np.concatenate([getattr(p, f) for p in parts])
+            assert joined.tobytes() == getattr(whole, f).tobytes(), f
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_replan_moving_one_footstep_lays_out_the_phases_a_new_plan_would(seed):
+    """As the framework replans at a touchdown: one footstep moved, the later ones the
+    same objects (their phases are kept), bit for bit a plan made anew."""
+    rng = np.random.default_rng(seed)
+    plan = _turning_plan(n=12)
+    for _ in range(15):
+        index = int(rng.integers(2, len(plan.footsteps)))
+        f = plan.footsteps[index]
+        moved = Footstep(f.x + rng.normal(scale=0.01), f.y + rng.normal(scale=0.01), f.yaw,
+                         f.side)
+        last = plan.phases[-1]
+        plan.replace_footsteps(index, [moved, *plan.footsteps[index + 1:]])
+        anew = GaitPlan(plan.footsteps, plan.timings, plan.foot, 0.509, t_start=0.2)
+        assert _same_phases(plan.phases, anew.phases)
+        assert (plan.phases[-1] is last) == (index <= len(plan.footsteps) - 4)
