@@ -1013,13 +1013,13 @@ class GaitPlan:
                 hip[sel] = self._hip(hip_c, t)
             feet[sel, stance, :2] = p_stance
             foot_yaws[sel, stance] = phase.stance.yaw
-            if swing is not None:  # swing_trajectory and swing_height, inline
-                start, travel, z0, z1, peak, turn = swing
+            if swing is not None:  # swing_trajectory, on the phase's constants
+                start, travel, z0, z1, _, turn = swing
                 f = self.foot
                 s = lam[:, 0]
                 along = swing_progress(s, f.swing_travel_end)
                 feet[sel, moving, :2] = start + along[..., None] * travel
-                feet[sel, moving, 2] = swing_height(s, z0, z1, peak - max(z0, z1),
+                feet[sel, moving, 2] = swing_height(s, z0, z1, f.swing_height,
                                                     f.swing_rise, f.swing_fall)
                 foot_yaws[sel, moving] = phase.other.yaw + along * turn
             else:

@@ -3,24 +3,17 @@
 import numpy as np
 import pytest
 
-from walking.planning.footsteps import Footstep, Side, plan_footsteps_from_commands
-from walking.planning.gait import FootGeometry, GaitPlan, side_index
+from walking.planning.gait import GaitPlan, side_index
 from walking.robot.description import load_description
 from walking.robot.kinematics import kinematics, standing_pose
 from walking.robot.landing_compliance import LandingCompliance, LandingSettings, sole_slopes
 from walking.robot.rotations import rot_x, rot_y
-from walking.state_machine import PhaseTimings, WalkState
+from walking.state_machine import WalkState
+
+from .test_touchdown import straight_plan
 
 DT, WEIGHT = 0.02, 300.0
 SETTINGS = LandingSettings()
-
-
-def straight_plan() -> GaitPlan:
-    left = Footstep(0.03, 0.0726, 0.0, Side.LEFT)
-    right = Footstep(0.03, -0.0726, 0.0, Side.RIGHT)
-    steps = plan_footsteps_from_commands(left, right, np.array([[0.1, 0.0, 0.0]] * 4), 0.0726)
-    return GaitPlan(steps, PhaseTimings(0.4, 0.24, 0.16), FootGeometry(0.2, 0.1, 0.9, 0.04),
-                    0.509, t_start=0.2)
 
 
 def flat_forces(plan: GaitPlan, t: float) -> np.ndarray:
