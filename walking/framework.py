@@ -24,11 +24,12 @@ and the model plant unless its legs are free):
 After every touchdown the planner puts the landed footstep where the command
 landed the foot, so the ZMP references and bounds follow the feet the MPC placed
 (where the feet follow the plan, nothing changes); the later footholds stay where
-the planner wants them, so the next step makes up for the landing. Not from where
-the sensors say the foot landed: a millimetre of tracking error per step would
-walk the plan away, and the plan frame of the measurements already absorbs it. The
-estimator propagates what the robot executed: the jerk of the mass the waist
-follows (every jerk on a plant with free legs).
+the planner wants them, so the next step makes up for the landing. A robot whose
+feet do not land where commanded (blocked by a higher tile, sliding) can also
+tell the framework where the sensors measured the landed sole
+(:meth:`WalkingFramework.land_measured`, leg odometry): the footstep moves there,
+the later footholds again stay. The estimator propagates what the robot executed:
+the jerk of the mass the waist follows (every jerk on a plant with free legs).
 
 The MPC works in the robot's heading frame: each cycle the estimate, references
 and bounds are turned by the heading the plan has now (the mean of the feet's), and
@@ -371,7 +372,28 @@ class WalkingFramework:
         if not np.any(shift):
             return
         f = self.plan.footsteps[index]
-        landed = Footstep(f.x + shift[0], f.y + shift[1], f.yaw, f.side)
+        self._move_landed(index, f.x + shift[0], f.y + shift[1])
+
+    def land_measured(self, time: float, sole: np.ndarray) -> None:
+        """In double support, the landed footstep where the sensors measured the sole.
+
+        Leg odometry: ``sole`` (2,) [m] is the landed sole centre in the plan frame
+        (the encoders' leg chain from the support foot's planned footstep). The
+        plan's heading is kept and the later footholds stay where the planner
+        wants them, so the next step makes up for a landing short or aside.
+
+        Raises:
+            PlanningError: ``time`` not in the double support of a step.
+        """
+        phase = self.plan.phase_at(time)
+        if phase.state is not WalkState.DOUBLE_SUPPORT or phase.step < 0:
+            raise PlanningError(f"at t = {time:.2f} s no footstep has just landed")
+        self._move_landed(phase.step + 2, float(sole[0]), float(sole[1]))
+
+    def _move_landed(self, index: int, x: float, y: float) -> None:
+        """Footstep ``index`` moved to (x, y) [m], its heading and the later ones kept."""
+        f = self.plan.footsteps[index]
+        landed = Footstep(x, y, f.yaw, f.side)
         self.plan.replace_footsteps(index, [landed, *self.plan.footsteps[index + 1:]])
 
     # --- estimation -----------------------------------------------------------------

@@ -257,6 +257,11 @@ class HumanoidConfig(Strict):
     # LIPM's e_dot = omega (1 - gain) e); 0 is off. Checked on flat ground and dev
     # terrain seeds (1005-1014), never on Table 2 trials.
     dcm_gain: NonNegativeFloat = 1.0
+    # Where a landed footstep is, from the middle of its double support on:
+    # "planned", where the command put the foot (walking.framework); "measured",
+    # where the encoders' leg chain from the support foot puts its sole (leg
+    # odometry), so the next step makes up for a landing short or aside.
+    footholds: Literal["planned", "measured"] = "planned"
     # Measure the masses and ZMP from true poses in the world frame instead of the
     # sensors in the plan frame (a diagnostic; the log records it).
     ground_truth_state: StrictBool = False

@@ -57,7 +57,7 @@ from walking.framework import Telemetry, WalkingFramework
 from walking.planar import rotate
 from walking.planning.circuit import Circuit, PlanToWorld
 from walking.planning.footsteps import start_point
-from walking.planning.gait import GaitPlan
+from walking.planning.gait import GaitPlan, side_index
 from walking.planning.support import distance_outside
 from walking.robot.balance import DcmFeedback
 from walking.robot.command import PoseTargets, WaistFeetCommand
@@ -178,6 +178,7 @@ class HumanoidRig:
         self._failures = failure_monitor(setup, dt)
         self._balance = DcmFeedback(plan.omega, p.dcm_gain, dt)
         self._mpc_zmp = p.feedforward_zmp == "mpc"
+        self._measured_footholds, self._measured_step = p.footholds == "measured", -1
         self._torques: np.ndarray | None = None
         self._saturated_cycles = 0
         self._comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
@@ -209,6 +210,8 @@ class HumanoidRig:
         clock = self.clock
         m = self.sensing.measure(obs)
         clock.mark(SENSING)
+        if self._measured_footholds:
+            self._land_measured(obs.time, m)
         targets, tel = self.framework.step(obs.time, m.measured)
         clock.mark(FRAMEWORK)
         clock.move(FRAMEWORK, QP, float(tel.solve_time_s.sum()))
@@ -216,6 +219,20 @@ class HumanoidRig:
         clock.mark(STABILIZERS)
         self._record(obs, m, tel, targets, q, exact, stiffness)
         return q
+
+    def _land_measured(self, t: float, m: Measurement) -> None:
+        """Once per step, at the middle of its double support: the landed footstep
+        where the encoders put the sole (``plant.footholds = "measured"``)."""
+        phase = self.plan.phase_at(t)
+        if (phase.state is not WalkState.DOUBLE_SUPPORT or phase.step < 0
+                or phase.step == self._measured_step
+                or t < phase.t_start + 0.5 * phase.duration - 1e-9):
+            return
+        self._measured_step = phase.step
+        side = side_index(self.plan.footsteps[phase.step + 2].side)
+        sole = m.ankles[side, :2] + rotate(m.foot_yaws[side],
+                                           self.setup.geometry.sole_offsets[side])
+        self.framework.land_measured(t, sole)
 
     def _joint_targets(self, obs: HumanoidObservation, m: Measurement, targets: PoseTargets,
                        tel: Telemetry) -> tuple[PoseTargets, np.ndarray, bool, np.ndarray]:

@@ -12,6 +12,7 @@ import pytest
 from mcap.reader import make_reader
 
 from harness.config.files import load_experiment
+from harness.log.reader import read_log
 from harness.run.trial import run_trial
 from walking.control.estimator import KalmanEstimator
 from walking.robot.command import WaistFeetCommand
@@ -131,3 +132,18 @@ def test_the_estimator_propagates_the_jerk_the_waist_executed(tmp_path, monkeypa
         points = np.vstack([waists[k - 1][-1:], waists[k]])[:4]  # 4 equally spaced
         executed = np.diff(points, n=3, axis=0)[0] / h**3  # a cubic's third difference
         np.testing.assert_allclose(propagated[k + 1][:, 0], executed, rtol=1e-6, atol=1e-6)
+
+
+@pytest.mark.parametrize("model", ["lipm", "three_mass"])
+def test_measured_footholds_keep_the_plan_on_the_feet(tmp_path, model):
+    """Leg odometry (plant.footholds = "measured"): each landed footstep moves to
+    where the encoders put the sole, so the plan's support foot stays on the true
+    one (planned footholds drift 3-7 cm over these 8 steps: the steps land short)
+    and the walk covers its planned 0.8 m."""
+    m = trial(tmp_path, "walk_forward", f"model={model}", "scenario.n_steps=8",
+          "scenario.settle_s=0.3", "plant.footholds=measured", record=True)
+    log = next(tmp_path.rglob("*.mcap"))
+    slip = np.array([np.asarray(s) for s in read_log(log, "/robot").support_slip])
+    assert np.linalg.norm(slip[-1, :2] - slip[0, :2]) < 0.01
+    assert m["fell"] is False
+    assert 0.77 < m["net_displacement_m"] < 0.83

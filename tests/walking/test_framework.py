@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from walking.control.follower import ReferenceFollower
+from walking.exceptions import PlanningError
 from walking.framework import (
     LANDING_MIN_SAMPLES,
     FrameworkSettings,
@@ -187,6 +188,39 @@ def test_three_mass_lands_the_swing_foot_inside_the_box_and_replans_from_it():
         assert np.all(np.abs(target) <= half + 1e-9)
         np.testing.assert_allclose(landed.position - planned.position, target, atol=1e-12)
     assert LANDING_MIN_SAMPLES >= 1
+
+
+@pytest.mark.parametrize("name", ["lipm", "three_mass"])
+def test_a_measured_landing_moves_the_landed_footstep_alone(name):
+    """Leg odometry: in double support the landed footstep moves to the measured
+    sole, its heading and the later footholds kept; elsewhere it is an error."""
+    model, decide = MODELS[name]
+    _, plan = _plan(steps=4)
+    fw = WalkingFramework(model, plan, FrameworkSettings(), decide_landing=decide)
+    plant = ModelPlant(PLANT)
+    obs = plant.reset(fw.initial_plant_positions())
+    moved = False
+    while obs.time < plan.end_time + 0.5:
+        phase = plan.phase_at(obs.time)
+        if phase.state is WalkState.DOUBLE_SUPPORT and phase.step == 1 and not moved:
+            before = list(plan.footsteps)
+            landed = before[3]
+            fw.land_measured(obs.time, np.array([landed.x - 0.02, landed.y + 0.01]))
+            after = plan.footsteps
+            assert (after[3].x, after[3].y) == pytest.approx((landed.x - 0.02, landed.y + 0.01))
+            assert (after[3].yaw, after[3].side) == (landed.yaw, landed.side)
+            assert after[:3] == before[:3] and after[4:] == before[4:]
+            moved = True
+        elif phase.state is WalkState.SINGLE_SUPPORT:
+            with pytest.raises(PlanningError, match="no footstep has just landed"):
+                fw.land_measured(obs.time, np.zeros(2))
+        jerks, _ = fw.step(obs.time, obs.measured)
+        obs = plant.step(jerks.T, DT)
+    assert moved
+    # the plan stays continuous: the walk ends balanced between the final feet
+    final = plan.footsteps[-2:]
+    torso = obs.measured[:, 1]
+    assert min(f.x for f in final) - 0.05 <= torso[0] <= max(f.x for f in final) + 0.05
 
 
 def test_lipm_framework_measures_its_com_and_the_zmp():
