@@ -75,6 +75,16 @@ def test_table2_files_run_every_model_with_table1_output_weights(name):
     assert sorted(exp.compare) == sorted(MODELS)
 
 
+@pytest.mark.parametrize("name", ["terrain", "terrain_ablation", "terrain_search"])
+def test_the_terrain_plan_outlasts_the_task(name):
+    """Success on the tiles is balance and the task, not step accuracy: the plan
+    carries the robot out of the square even with every step a quarter short
+    (terrain.toml's rule; the COM starts at x = 0)."""
+    exp, _ = load_experiment(ROOT / "experiments" / f"{name}.toml")
+    s, t = exp.scenario, exp.scenario.terrain
+    assert 0.75 * s.n_steps * s.step_length_m > t.start_x_m + t.size_m
+
+
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("path", EXPERIMENTS, ids=lambda p: p.stem)
 def test_smoke(path, model, tmp_path):
