@@ -230,9 +230,8 @@ class HumanoidRig:
             return
         self._measured_step = phase.step
         side = side_index(self.plan.footsteps[phase.step + 2].side)
-        sole = m.ankles[side, :2] + rotate(m.foot_yaws[side],
-                                           self.setup.geometry.sole_offsets[side])
-        self.framework.land_measured(t, sole)
+        soles = self.setup.geometry.soles_of_ankles(m.ankles, m.foot_yaws)
+        self.framework.land_measured(t, soles[side])
 
     def _joint_targets(self, obs: HumanoidObservation, m: Measurement, targets: PoseTargets,
                        tel: Telemetry) -> tuple[PoseTargets, np.ndarray, bool, np.ndarray]:

@@ -56,6 +56,11 @@ class BodyGeometry:
         ankles[..., 2] += self.ankle_height
         return ankles
 
+    def soles_of_ankles(self, ankles: np.ndarray, yaws: np.ndarray) -> np.ndarray:
+        """Sole centres (..., 2, 2) (horizontal) for ankle centres (..., 2, >=2) and
+        foot yaws (..., 2): :meth:`ankles_of_soles` undone, for level feet."""
+        return np.asarray(ankles, dtype=float)[..., :2] + rotate(yaws, self.sole_offsets)
+
 
 @dataclass(frozen=True)
 class MassMap:

@@ -21,6 +21,14 @@ def test_ankles_sit_behind_the_sole_centres_along_each_foot():
     np.testing.assert_allclose(ankles, [[0.97, 0.1, 0.09], [1.0, -0.13, 0.11]], atol=1e-15)
 
 
+def test_soles_of_ankles_undoes_ankles_of_soles():
+    g = geometry()
+    soles = np.array([[1.0, 0.1, 0.0], [1.0, -0.1, 0.02]])
+    yaws = np.array([0.3, -1.2])
+    np.testing.assert_allclose(g.soles_of_ankles(g.ankles_of_soles(soles, yaws), yaws),
+                               soles[:, :2], atol=1e-15)
+
+
 def test_every_model_takes_its_masses_where_the_robot_has_them():
     g = geometry()
     np.testing.assert_array_equal(MassMap.three_mass(g).torso_offset, g.torso_com_offset)
