@@ -8,7 +8,8 @@ the files hold fixed:
 - pushes of 50 ms and 200 ms instead of 100 ms (forward and to the left, at the
   start of a single support on the left foot), and a 100 ms push a quarter of
   the way into a single support (t = 4.36 s), which no file uses;
-- ten terrain seeds (10 to 19) per tile size that terrain.toml does not use.
+- ten terrain seeds (10 to 19) per tile size that terrain.toml does not use, with
+  each three-mass model paired with the LIPM on the same tiles.
 
 Searches are coarser than the files' (their resolution is printed). Run from the
 repository root (about ten minutes on two cores):
@@ -22,10 +23,14 @@ import tempfile
 from pathlib import Path
 
 from harness.config.files import load_experiment
+from harness.report.pages import fmt
+from harness.report.runs import Run
+from harness.report.table2 import paired_table
 from harness.run.runner import run_experiments
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("lipm", "three_mass", "three_mass_prescribed")
+TILES = (0.1, 0.2, 0.25)
 
 
 def _search(metric: str, key: str, low: float, high: float, resolution: float) -> str:
@@ -61,9 +66,9 @@ CHECKS = [
       'direction = "x", recovery_s = 3.0}',
       _search("max_force_positive_n", "scenario.push.force_n", 0.0, 400.0, 10.0)],
      "max_force_positive_n"),
-    *[(f"terrain, tiles {tile} m, seeds 10-19", "terrain",
-       [f'sweep={{"scenario.terrain.tile_m" = [{tile}], seed = {list(range(10, 20))}}}'],
-       "success_rate") for tile in (0.1, 0.2, 0.25)],
+    ("terrain, seeds 10-19", "terrain",
+     [f'sweep={{"scenario.terrain.tile_m" = {list(TILES)}, seed = {list(range(10, 20))}}}'],
+     "success_rate"),
 ]
 
 
@@ -73,16 +78,27 @@ def main() -> None:
         path = ROOT / "experiments" / f"{name}.toml"
         loaded.append((*load_experiment(path, overrides), path.read_text()))
     directories = run_experiments(loaded, Path(tempfile.mkdtemp(prefix="tmh-held-out-")))
+    terrain_pairs = []
     print(f"{'check':58} | " + " | ".join(f"{m:>21}" for m in MODELS))
     for (label, _, _, metric), directory in zip(CHECKS, directories, strict=True):
         metrics = json.loads((directory / "metrics.json").read_text())
+        if metric == "success_rate":
+            for tile in TILES:
+                cells = []
+                for model in MODELS:
+                    rows = [a for a in metrics["aggregates"] if a["model"] == model
+                            and a["point"].get("scenario.terrain.tile_m") == tile]
+                    cells.append(f"{rows[0]['success_rate']:.0%} of {rows[0]['trials']}, "
+                                 f"{rows[0]['distance_before_fall_m_mean']:.2f} m"
+                                 if rows else "-")
+                print(f"{label + f', tiles {tile} m':58} | "
+                      + " | ".join(f"{c:>21}" for c in cells))
+            paired = paired_table({"terrain": Run.load(directory)})
+            if paired is not None:
+                terrain_pairs.append(paired)
+            continue
         cells = []
         for model in MODELS:
-            if metric == "success_rate":
-                rows = [a for a in metrics["aggregates"] if a["model"] == model]
-                cells.append(f"{rows[0]['success_rate']:.0%} of {rows[0]['trials']}, "
-                             f"{rows[0]['distance_before_fall_m_mean']:.2f} m" if rows else "-")
-                continue
             result = next(r for r in metrics["results"] if r["model"] == model)
             value = result.get(metric)
             res = result.get(f"{metric}_resolution")
@@ -90,6 +106,9 @@ def main() -> None:
                          f"{value:g} +- {res:g}" + (" capped" if result.get(f"{metric}_capped")
                                                     else ""))
         print(f"{label:58} | " + " | ".join(f"{c:>21}" for c in cells))
+    for paired in terrain_pairs:
+        print("\nTerrain, paired with the LIPM on the same tiles (harness/report/paired.py):")
+        print(paired.drop(columns="value").map(fmt).to_string(index=False))
 
 
 if __name__ == "__main__":

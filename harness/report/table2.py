@@ -11,6 +11,8 @@ and ``figures/`` from the latest complete runs of the Table 2 experiments
   success rate, in percentage points, as the paper's 100 for "failed" to
   "success"), and the search's resolution;
 - pushes per direction, gait phase and support foot, terrain per tile size;
+- each three-mass model against the LIPM trial by trial on the same tiles and
+  pushes, with exact paired tests (:mod:`harness.report.paired`);
 - the paper's underlying claim tested directly: per scenario, each model's ZMP
   prediction against the ZMP the ankle force/torque sensors measure, and on the
   very same motion the ZMP of eq. (4) (three masses) against the cart-table's
@@ -34,6 +36,7 @@ from harness.log.provenance import ROOT
 from harness.report import plots
 from harness.report.experiment import damaged_blocks
 from harness.report.pages import Block, fmt, write_blocks
+from harness.report.paired import paired_outcomes, paired_signs, wilson_interval
 from harness.report.runs import DamagedRunError, Run, finished_runs
 
 BASELINE, PROPOSED, PRESCRIBED = "lipm", "three_mass", "three_mass_prescribed"
@@ -295,10 +298,11 @@ FAILURE_FLAGS = ("edge_contact", "slip", "torque_saturation")
 
 
 def terrain_table(run: Run | None) -> pd.DataFrame | None:
-    """Per tile size and model: success rate, mean distance covered before a fall,
-    and the failure modes of its falls (``falls``: how many; the foot that carried
-    the robot as its fall began, ``left / right / both``; how many began with a
-    sole on an edge, a slipping foot, a joint at its torque limit)."""
+    """Per tile size and model: success rate (and its Wilson 95 % interval), mean
+    distance covered before a fall, and the failure modes of its falls (``falls``:
+    how many; the foot that carried the robot as its fall began, ``left / right /
+    both``; how many began with a sole on an edge, a slipping foot, a joint at its
+    torque limit)."""
     if run is None:
         return None
     rows, trials = [], {}
@@ -309,8 +313,11 @@ def terrain_table(run: Run | None) -> pd.DataFrame | None:
         falls = [t for t in trials[model]
                  if t["point"].get("scenario.terrain.tile_m") == tile and t.get("fell")]
         feet = [t.get("fall_foot") for t in falls]
+        low, high = wilson_interval(round(aggregate["success_rate"] * aggregate["trials"]),
+                                    aggregate["trials"])
         row = {"tile_m": tile, "controller": aggregate["model"], "trials": aggregate["trials"],
                "success_rate": aggregate["success_rate"],
+               "success 95 % interval": f"{low:.2f}-{high:.2f}",
                "distance_before_fall_m": aggregate.get("distance_before_fall_m_mean"),
                "falls": len(falls),
                "fall foot (left / right / both)": " / ".join(
@@ -319,6 +326,57 @@ def terrain_table(run: Run | None) -> pd.DataFrame | None:
                     for flag in FAILURE_FLAGS})
         rows.append(row)
     return pd.DataFrame(rows).sort_values(["tile_m", "controller"]) if rows else None
+
+
+def _paired_row(comparison: str, model: str, a: list[dict], b: list[dict],
+                value: str, success: bool) -> dict:
+    """One challenger against the baseline on paired trials (``a``: the baseline's)."""
+    row = {"comparison": comparison, "controller": model, "pairs": len(a)}
+    if success:
+        s = paired_outcomes([t["succeeded"] for t in a], [t["succeeded"] for t in b])
+        row["success: both / only it / only lipm / neither"] = (
+            f"{s.both} / {s.only_b} / {s.only_a} / {s.neither}")
+        row["success_p"] = s.p_value
+    v = paired_signs([t[value] for t in a], [t[value] for t in b])
+    row.update({"value": value,
+                "it higher / lower / tied": f"{v.b_higher} / {v.b_lower} / {v.ties}",
+                "value_p": v.p_value, "median_difference": v.median_difference})
+    return row
+
+
+def paired_table(runs: dict[str, Run | None]) -> pd.DataFrame | None:
+    """Each three-mass model against the LIPM on the very same trials
+    (:mod:`harness.report.paired`): per terrain tile size and over all of them,
+    successes in pairs with the exact McNemar test, and the distance before a fall
+    with the sign test; per push cell (direction, phase, support foot) the largest
+    withstood push with the sign test."""
+    rows = []
+    terrain = runs.get("terrain")
+    if terrain is not None:
+        trials = {m: {tuple(sorted(t["point"].items())): t for t in all_trials(terrain, m)
+                      if "distance_before_fall_m" in t} for m in MODELS}
+        tiles = sorted({dict(k).get("scenario.terrain.tile_m") for k in trials[BASELINE]})
+        for model in CHALLENGERS:
+            keys = sorted(set(trials[BASELINE]) & set(trials[model]))
+            for tile in [*tiles, None]:
+                chosen = [k for k in keys
+                          if tile is None or dict(k).get("scenario.terrain.tile_m") == tile]
+                if chosen:
+                    rows.append(_paired_row(
+                        f"terrain, {'all tiles' if tile is None else f'{tile:g} m tiles'}",
+                        model, [trials[BASELINE][k] for k in chosen],
+                        [trials[model][k] for k in chosen], "distance_before_fall_m", True))
+    phases = push_phase_table(runs.get("push_phases"))
+    if phases is not None:
+        for model in CHALLENGERS:
+            both = phases.dropna(subset=[f"{BASELINE}_n", f"{model}_n"])
+            if len(both):
+                rows.append(_paired_row(
+                    "push cells (direction, phase, foot)", model,
+                    [{"max_withstood_n": v} for v in both[f"{BASELINE}_n"]],
+                    [{"max_withstood_n": v} for v in both[f"{model}_n"]],
+                    "max_withstood_n", False))
+    return pd.DataFrame(rows) if rows else None
 
 
 # --- figures ---------------------------------------------------------------------------
@@ -498,6 +556,21 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
                          "of pressure, a joint at its torque limit "
                          "(walking/robot/failure.py)."),
                    ("table", terrain.map(fmt).set_index("tile_m"))]
+    paired = paired_table(runs)
+    if paired is not None:
+        blocks += [("h2", "Paired with the LIPM on identical trials"),
+                   ("p", "Every model ran the same trials (tiles, seeds, pushes), so each "
+                         "three-mass model is compared with the LIPM trial by trial. "
+                         "Successes: the pairs where both, only the three-mass model, only "
+                         "the LIPM or neither crossed; success_p, the exact McNemar test "
+                         "(two-sided) of equal success on the pairs where only one "
+                         "crossed. Values (distance before a fall [m], largest withstood "
+                         "push [N]): how many pairs the three-mass model's is higher, "
+                         "lower or equal; value_p, the exact sign test on the unequal "
+                         "pairs; the median of (three-mass - LIPM). A p-value above 0.05 "
+                         "says these trials cannot tell the models apart "
+                         "(harness/report/paired.py)."),
+                   ("table", paired.map(fmt).set_index("comparison"))]
     zmp = zmp_table(runs)
     if len(zmp):
         blocks += [("h2", "ZMP prediction against the ankle force/torque sensors"),
