@@ -9,7 +9,8 @@ the files hold fixed:
   start of a single support on the left foot), and a 100 ms push a quarter of
   the way into a single support (t = 4.36 s), which no file uses;
 - ten terrain seeds (10 to 19) per tile size that terrain.toml does not use, with
-  each three-mass model paired with the LIPM on the same tiles.
+  the falls per metre of each model and each three-mass model paired with the
+  LIPM on the same tiles.
 
 Searches are coarser than the files' (their resolution is printed). Run from the
 repository root (about ten minutes on two cores):
@@ -25,7 +26,7 @@ from pathlib import Path
 from harness.config.files import load_experiment
 from harness.report.pages import fmt
 from harness.report.runs import Run
-from harness.report.table2 import paired_table
+from harness.report.table2 import hazard_table, paired_table
 from harness.run.runner import run_experiments
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -78,7 +79,7 @@ def main() -> None:
         path = ROOT / "experiments" / f"{name}.toml"
         loaded.append((*load_experiment(path, overrides), path.read_text()))
     directories = run_experiments(loaded, Path(tempfile.mkdtemp(prefix="tmh-held-out-")))
-    terrain_pairs = []
+    terrain_tables = []
     print(f"{'check':58} | " + " | ".join(f"{m:>21}" for m in MODELS))
     for (label, _, _, metric), directory in zip(CHECKS, directories, strict=True):
         metrics = json.loads((directory / "metrics.json").read_text())
@@ -93,9 +94,11 @@ def main() -> None:
                                  if rows else "-")
                 print(f"{label + f', tiles {tile} m':58} | "
                       + " | ".join(f"{c:>21}" for c in cells))
-            paired = paired_table({"terrain": Run.load(directory)})
-            if paired is not None:
-                terrain_pairs.append(paired)
+            run = Run.load(directory)
+            terrain_tables += [(title, table) for title, table in (
+                ("Terrain, falls per metre (harness/report/hazard.py)", hazard_table(run)),
+                ("Terrain, paired with the LIPM on the same tiles (harness/report/paired.py)",
+                 paired_table({"terrain": run}))) if table is not None]
             continue
         cells = []
         for model in MODELS:
@@ -106,9 +109,9 @@ def main() -> None:
                          f"{value:g} +- {res:g}" + (" capped" if result.get(f"{metric}_capped")
                                                     else ""))
         print(f"{label:58} | " + " | ".join(f"{c:>21}" for c in cells))
-    for paired in terrain_pairs:
-        print("\nTerrain, paired with the LIPM on the same tiles (harness/report/paired.py):")
-        print(paired.drop(columns="value").map(fmt).to_string(index=False))
+    for title, table in terrain_tables:
+        print(f"\n{title}:")
+        print(table.drop(columns="value", errors="ignore").map(fmt).to_string(index=False))
 
 
 if __name__ == "__main__":

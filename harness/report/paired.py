@@ -42,17 +42,25 @@ def wilson_interval(successes: int, trials: int, z: float = Z_95) -> tuple[float
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
+def binomial_test_p(k: int, n: int, p: float) -> float:
+    """Two-sided exact binomial p-value of ``k`` of ``n`` at success probability
+    ``p``: the total probability of every outcome no more likely than ``k``
+    (as R's ``binom.test``); 1 when ``n`` is 0."""
+    if not 0 <= k <= n or not 0.0 < p < 1.0:
+        raise ValueError(f"need 0 <= k <= n and 0 < p < 1, got k = {k}, n = {n}, p = {p}")
+    if n == 0:
+        return 1.0
+    probabilities = [math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(n + 1)]
+    observed = probabilities[k] * (1 + 1e-7)  # ties up to rounding count as as likely
+    return min(1.0, sum(q for q in probabilities if q <= observed))
+
+
 def sign_test_p(k: int, n: int) -> float:
     """Two-sided exact binomial p-value of ``k`` of ``n`` going one way (p = 1/2).
 
     1 when ``n`` is 0 (nothing to test).
     """
-    if not 0 <= k <= n:
-        raise ValueError(f"need 0 <= k <= n, got k = {k}, n = {n}")
-    if n == 0:
-        return 1.0
-    tail = sum(math.comb(n, i) for i in range(min(k, n - k) + 1)) / 2 ** n
-    return min(1.0, 2 * tail)
+    return binomial_test_p(k, n, 0.5)
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,8 @@ and ``figures/`` from the latest complete runs of the Table 2 experiments
   success rate, in percentage points, as the paper's 100 for "failed" to
   "success"), and the search's resolution;
 - pushes per direction, gait phase and support foot, terrain per tile size;
+- falls per metre on the tiles, the hazard a crossing rate follows from, and
+  each model's against the LIPM's (:mod:`harness.report.hazard`);
 - each three-mass model against the LIPM trial by trial on the same tiles and
   pushes, with exact paired tests (:mod:`harness.report.paired`);
 - the paper's underlying claim tested directly: per scenario, each model's ZMP
@@ -35,6 +37,7 @@ import pandas as pd
 from harness.log.provenance import ROOT
 from harness.report import plots
 from harness.report.experiment import damaged_blocks
+from harness.report.hazard import fall_rate, rate_ratio_test, stratified_rate_ratio_test
 from harness.report.pages import Block, fmt, write_blocks
 from harness.report.paired import paired_outcomes, paired_signs, wilson_interval
 from harness.report.runs import DamagedRunError, Run, finished_runs
@@ -328,6 +331,55 @@ def terrain_table(run: Run | None) -> pd.DataFrame | None:
     return pd.DataFrame(rows).sort_values(["tile_m", "controller"]) if rows else None
 
 
+def hazard_table(run: Run | None) -> pd.DataFrame | None:
+    """Falls per metre on the tiles (:mod:`harness.report.hazard`), per tile size and
+    over all of them, per model: falls inside the square, metres walked into it
+    (every trial's ``distance_before_fall_m``), the hazard with its exact 95 %
+    interval, the crossing rate a constant hazard predicts for the square against
+    the observed one, and each three-mass model's hazard against the LIPM's (ratio;
+    exact two-sided test, over all tiles stratified by tile size)."""
+    if run is None:
+        return None
+    size = float(run.resolved.get("scenario", {}).get("terrain", {}).get("size_m") or 0.0)
+    trials = {m: [t for t in all_trials(run, m) if "distance_before_fall_m" in t]
+              for m in MODELS}
+    tiles = sorted({t["point"].get("scenario.terrain.tile_m") for t in trials[BASELINE]})
+
+    def rate(chosen: list[dict]):
+        # a fall past the far edge (stepping off the last tiles) is no fall in it
+        falls = sum(bool(t.get("fell")) and t["distance_before_fall_m"] < size - 1e-9
+                    for t in chosen)
+        return fall_rate(falls, sum(t["distance_before_fall_m"] for t in chosen))
+
+    per_tile = {(m, tile): [t for t in trials[m]
+                            if t["point"].get("scenario.terrain.tile_m") == tile]
+                for m in MODELS for tile in tiles}
+    rows = []
+    for tile in [*tiles, None]:
+        for model in MODELS:
+            chosen = trials[model] if tile is None else per_tile[model, tile]
+            if not chosen:
+                continue
+            r = rate(chosen)
+            row = {"tiles": "all" if tile is None else f"{tile:g} m", "controller": model,
+                   "trials": len(chosen), "falls": r.falls, "metres": r.metres,
+                   "falls_per_m": r.rate, "95 % interval": f"{r.low:.2f}-{r.high:.2f}",
+                   "crossing predicted": r.crossing(size),
+                   "crossing observed": sum(bool(t.get("succeeded")) for t in chosen)
+                   / len(chosen)}
+            base = trials[BASELINE] if tile is None else per_tile[BASELINE, tile]
+            if model != BASELINE and base:
+                b = rate(base)
+                row["hazard / lipm"] = r.rate / b.rate if b.rate > 0 else None
+                row["p"] = (rate_ratio_test(b, r) if tile is not None
+                            else stratified_rate_ratio_test(
+                                [(rate(per_tile[BASELINE, k]), rate(per_tile[model, k]))
+                                 for k in tiles if per_tile[BASELINE, k]
+                                 and per_tile[model, k]]))
+            rows.append(row)
+    return pd.DataFrame(rows) if rows else None
+
+
 def _paired_row(comparison: str, model: str, a: list[dict], b: list[dict],
                 value: str, success: bool) -> dict:
     """One challenger against the baseline on paired trials (``a``: the baseline's)."""
@@ -556,6 +608,21 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
                          "of pressure, a joint at its torque limit "
                          "(walking/robot/failure.py)."),
                    ("table", terrain.map(fmt).set_index("tile_m"))]
+    hazard = hazard_table(runs.get("terrain"))
+    if hazard is not None:
+        blocks += [("h2", "Falls per metre on the tiles"),
+                   ("p", "The terrain's outcome as a hazard: falls inside the square over "
+                         "the metres walked into it, every trial's distance counted "
+                         "(harness/report/hazard.py). If a fall is equally likely on every "
+                         "metre, the square's crossing rate is exp(-hazard x its length): "
+                         "'crossing predicted' against 'crossing observed' shows how well "
+                         "that holds. The interval is the exact (Garwood) 95 % one; p, the "
+                         "exact two-sided test of the model's hazard against the LIPM's "
+                         "(given both models' falls, the model's are binomial with its "
+                         "share of the metres; over all tiles, per tile size and summed, "
+                         "since the hazard differs between sizes). It uses how far each "
+                         "trial got, so it tells hazards apart that crossing counts cannot."),
+                   ("table", hazard.map(fmt).set_index("tiles"))]
     paired = paired_table(runs)
     if paired is not None:
         blocks += [("h2", "Paired with the LIPM on identical trials"),

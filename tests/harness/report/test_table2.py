@@ -53,3 +53,4 @@ def test_the_table2_report_of_the_reduced_runs_has_its_figures(reduced_runs, tmp
     assert "fall foot (left / right / both)" in report and "edge contact" in report
     assert "## Paired with the LIPM on identical trials" in report
     assert "success 95 % interval" in report
+    assert "## Falls per metre on the tiles" in report and "crossing predicted" in report
