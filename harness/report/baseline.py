@@ -108,6 +108,7 @@ def write_baseline(run_dirs: list[Path], out: Path, command: str,
     and, per experiment, the command that reproduces its run (``suite``: the entries
     the runs came from, in order)."""
     out.mkdir(parents=True, exist_ok=True)
+    record = provenance(0)  # before any file is written, so git_dirty is the tree's own
     written = []
     for run_dir, entry in zip(run_dirs, suite, strict=True):
         stored = stored_results(run_dir)
@@ -115,7 +116,7 @@ def write_baseline(run_dirs: list[Path], out: Path, command: str,
         path.write_text(json.dumps({**stored, "command": command, "run": entry.command()},
                                    indent=2, sort_keys=True) + "\n")
         written.append(path)
-    (out / "provenance.json").write_text(json.dumps(provenance(0), indent=2, sort_keys=True) + "\n")
+    (out / "provenance.json").write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
     return written
 
 

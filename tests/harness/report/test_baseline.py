@@ -115,3 +115,19 @@ def test_a_coarser_searchs_first_failure_is_another_trial_not_a_regression():
     assert not entries["max_force_n_first_failure.distance_walked_m"]
     same = {metric: comparable for metric, _, _, comparable in _entries(fine, fine)}
     assert same["max_force_n_first_failure.distance_walked_m"]
+
+
+def test_provenance_is_taken_before_the_baseline_files_are_written(suite_runs, tmp_path,
+                                                                  monkeypatch):
+    # git_dirty must describe the tree the runs came from, not the files the
+    # command itself is about to write
+    from harness.report import baseline as module
+
+    out = tmp_path / "baseline"
+    seen = []
+    monkeypatch.setattr(module, "provenance",
+                        lambda seed: seen.append(sorted(p.name for p in out.glob("*"))) or {})
+    suite = [module.SuiteRun(f"run {i}", Path(run), ()) for i, run in enumerate(suite_runs)]
+    module.write_baseline(list(suite_runs), out, "test", suite)
+    assert seen == [[]]
+    assert (out / "provenance.json").exists()
