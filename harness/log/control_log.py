@@ -38,6 +38,29 @@ class ControlLog:
         if self._recorder is not None:
             self._recorder.finish()
 
+    def start_tape(self) -> None:
+        """Keep every record from now on (:meth:`McapRecorder.start_tape`)."""
+        if self._recorder is not None:
+            self._recorder.start_tape()
+
+    def tape(self) -> list[tuple]:
+        """The records kept since :meth:`start_tape` (none when not recording), and
+        keep no more."""
+        if self._recorder is None:
+            return []
+        tape = self._recorder.tape()
+        self._recorder.stop_tape()
+        return tape
+
+    def take_over(self, other: "ControlLog", tape: list[tuple],
+                  attachments: dict[str, bytes]) -> None:
+        """Write into ``other``'s file from now on, after ``tape``'s records (an
+        earlier trial's, ``attachments`` replacing those named): this log's state
+        (what it last wrote, the scene it draws) goes on in another trial's file."""
+        self._recorder = other._recorder
+        if self._recorder is not None:
+            self._recorder.replay(tape, attachments)
+
     def event(self, time_s: float, text: str, level: str = "info") -> None:
         """An event on /events."""
         if self._recorder is not None:

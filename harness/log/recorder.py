@@ -108,9 +108,11 @@ class McapRecorder:
         self._writer = Writer(self._file, compression=CompressionType.ZSTD)
         self._writer.start(profile="", library="tmh")
         self._channels: dict[str, int] = {}
+        self._topics: dict[int, str] = {}
         self._flush_every = flush_every_s
         self._last_flush = 0.0
         self._sequence = 0
+        self._tape: list[tuple] | None = None
 
     def __enter__(self) -> "McapRecorder":
         return self
@@ -118,16 +120,52 @@ class McapRecorder:
     def __exit__(self, *exc: object) -> None:
         self.finish()
 
+    def start_tape(self) -> None:
+        """Keep, from now on, every record written (see :meth:`tape`)."""
+        self._tape = []
+
+    def tape(self) -> list[tuple]:
+        """The records written since :meth:`start_tape` (attachments, metadata,
+        channels and messages, in order), for :meth:`replay` into another file."""
+        if self._tape is None:
+            raise RuntimeError("no tape: start_tape was not called")
+        return list(self._tape)
+
+    def stop_tape(self) -> None:
+        """Keep no more records."""
+        self._tape = None
+
+    def replay(self, tape: list[tuple], attachments: dict[str, bytes] | None = None) -> None:
+        """Write a tape's records here, in order; ``attachments`` replaces the data
+        of those named (a trial's own config)."""
+        replaced = attachments or {}
+        for record in tape:
+            kind, *args = record
+            if kind == "attach":
+                name, media_type, data = args
+                self.attach(name, media_type, replaced.get(name, data))
+            elif kind == "metadata":
+                self.metadata(*args)
+            elif kind == "channel":
+                self._channel(*args)
+            else:
+                self._write(self._channels[args[0]], args[1], args[2])
+
     def _channel(self, topic: str, schema_name: str, schema: dict) -> int:
         if topic not in self._channels:
+            if self._tape is not None:
+                self._tape.append(("channel", topic, schema_name, schema))
             schema_id = self._writer.register_schema(
                 name=schema_name, encoding=SchemaEncoding.JSONSchema,
                 data=json.dumps(schema).encode())
             self._channels[topic] = self._writer.register_channel(
                 topic=topic, message_encoding=MessageEncoding.JSON, schema_id=schema_id)
+            self._topics[self._channels[topic]] = topic
         return self._channels[topic]
 
     def _write(self, channel: int, time_s: float, data: bytes) -> None:
+        if self._tape is not None:
+            self._tape.append(("message", self._topics[channel], time_s, data))
         self._sequence += 1
         stamp = _ns(time_s)
         self._writer.add_message(channel_id=channel, log_time=stamp, publish_time=stamp,
@@ -155,12 +193,16 @@ class McapRecorder:
 
     def attach(self, name: str, media_type: str, data: bytes) -> None:
         """Store a file (the resolved config, the experiment TOML) in the log."""
+        if self._tape is not None:
+            self._tape.append(("attach", name, media_type, data))
         now = time.time_ns()
         self._writer.add_attachment(create_time=now, log_time=now, name=name,
                                     media_type=media_type, data=data)
 
     def metadata(self, name: str, values: dict[str, str]) -> None:
         """Store string key-value metadata (provenance) in the log."""
+        if self._tape is not None:
+            self._tape.append(("metadata", name, values))
         self._writer.add_metadata(name, {k: str(v) for k, v in values.items()})
 
     def finish(self) -> None:

@@ -19,6 +19,10 @@ A stop asked from outside (:data:`stop_request`, set by a worker's SIGTERM) ends
 the loop at the next cycle's end, never inside a write, so the log keeps its footer.
 The metrics are the same on both backends (:func:`~harness.run.metrics.trial_metrics`,
 the scenario's, the pushes'), plus each rig's own.
+
+A humanoid push trial whose walk up to its push a trial in this process already
+walked starts from that trial's kept past (:mod:`harness.run.prefix`), with the
+same results.
 """
 
 import signal
@@ -37,6 +41,7 @@ from harness.log.control_log import ControlLog
 from harness.run.humanoid import HumanoidRig
 from harness.run.metrics import TrialTrace, trial_metrics
 from harness.run.plant import PlantRig
+from harness.run.prefix import Prefix, keep, kept, prefix_key, snapshot_time
 from harness.run.pushes import PushEvents, push_metrics, ramp_metrics
 from harness.run.status import stopped_status, write_json, write_status
 from harness.run.timing import NO_CLOCK, CycleClock
@@ -127,6 +132,8 @@ def run_trial(exp: Experiment, directory: Path, *,
     """
     directory.mkdir(parents=True, exist_ok=True)
     write_status(directory, "running")
+    key = prefix_key(exp) if clock is None else None  # a bench times whole trials
+    past = kept(key)
     rig = make_rig(exp, clock)
     clock = clock or NO_CLOCK
     plan = rig.plan
@@ -134,11 +141,22 @@ def run_trial(exp: Experiment, directory: Path, *,
     push_events = PushEvents(trial_pushes)
     reason, fell_at, stopped = None, None, False
     with rig.open_log(directory / "log.mcap") as log:
-        obs = rig.reset(trial_pushes, log)
+        take_at = None
+        if past is not None:  # a kept trial's past, this trial's push and log
+            rig, obs, log = past.resume(exp, log, trial_pushes)
+            plan = rig.plan
+        else:
+            if key is not None:
+                log.start_tape()
+                take_at = snapshot_time(exp, plan)
+            obs = rig.reset(trial_pushes, log)
         clock.restart()
         looping.set()
         try:
             while obs.time < trial_end(exp, plan) - 1e-9:
+                if take_at is not None and obs.time >= take_at - 1e-9:
+                    keep(key, Prefix.take(rig, obs, log))
+                    take_at = None
                 try:
                     command = rig.control(obs)
                 except SolverError as error:  # the controller gave up: that is a fall

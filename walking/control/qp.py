@@ -75,7 +75,14 @@ class QpResult:
 
 
 class DaqpBackend:
-    """A persistent DAQP workspace: ``H`` and ``A`` set up once, vectors updated."""
+    """A persistent DAQP workspace: ``H`` and ``A`` set up once, vectors updated.
+
+    DAQP starts each solve from the last one's working set, so the workspace has a
+    history. ``copy.deepcopy`` gives a workspace with the same history (a fresh
+    DAQP model that solves the same problems in the same order), whose every
+    later solution is bit for bit the original's: the C workspace itself cannot
+    be copied. The problems solved are kept for that (a few MB over a trial).
+    """
 
     name = "daqp"
 
@@ -86,9 +93,19 @@ class DaqpBackend:
         self._model = daqp.Model()
         self._sense = np.where(qp.soft, _SOFT, _HARD).astype(np.int32)
         self._ready = False
+        self._solved: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def __deepcopy__(self, memo: dict) -> "DaqpBackend":
+        twin = DaqpBackend(self._qp)
+        for problem in self._solved:
+            twin.solve(*problem)
+        memo[id(self)] = twin
+        return twin
 
     def solve(self, f: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> QpResult:
         """Solve with a new linear term and new row bounds."""
+        self._solved.append((np.array(f, dtype=float), np.array(lower, dtype=float),
+                             np.array(upper, dtype=float)))
         upper = np.minimum(upper, INFINITY)
         lower = np.maximum(lower, -INFINITY)
         if self._ready:

@@ -206,6 +206,10 @@ class MujocoHumanoid:
         start = int(round(start_s / self.dt))
         self._pushes.append((start, start + int(round(duration_s / self.dt)), force))
 
+    def clear_pushes(self) -> None:
+        """Remove every push window (one under way keeps its force for this step)."""
+        self._pushes = []
+
     def push(self, force: np.ndarray, duration: float) -> None:
         """Push the waist with ``force`` (3,) [N] from now for ``duration`` [s]."""
         self.set_push(self._steps * self.dt, duration, force)

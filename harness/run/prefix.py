@@ -1,0 +1,109 @@
+"""A trial's past shared with the trials that differ from it only afterwards.
+
+A push search runs the same walk again and again, each probe with another force
+(``push_phases.toml``: 536 probes, 18 different walks): everything before the push
+is the same, bit for bit, whatever the push's force or direction. The first such
+trial in a worker process keeps a copy of itself a control period before its push
+starts (:class:`Prefix`: the rig with its robot, framework, stabilizers and trace,
+the last observation, and every record its log has written); a later trial with
+the same key starts from a copy of that instead of walking there again, with its
+own push scheduled and its own ``trial.json`` in its log. The results are the
+ones the trial would have had from the start (``tests/harness/run/test_prefix.py``
+checks metrics and logs).
+
+Only humanoid trials with one push (``scenario.push``) share a past; a
+:class:`~harness.run.timing.CycleClock` (``tmh bench``) turns it off, so a bench
+times whole trials. Copies are kept per process, the most recent
+:data:`KEPT` of them.
+"""
+
+import copy
+import hashlib
+import time
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Any
+
+from harness.config.schedule import push_start
+from harness.config.schema import Experiment
+from harness.log.control_log import ControlLog
+from walking.planning.gait import GaitPlan
+from walking.sim.model_plant import Push
+
+#: Pasts kept per worker process (push_phases.toml has 18 per model set).
+KEPT = 24
+
+
+def prefix_key(exp: Experiment) -> str | None:
+    """What a trial's past depends on: its config with the push's force and
+    direction left out; None for a trial that shares its past with none."""
+    push = getattr(exp.scenario, "push", None)
+    if exp.plant.kind != "humanoid" or push is None:
+        return None
+    neutral = exp.model_copy(update={"scenario": exp.scenario.model_copy(
+        update={"push": push.model_copy(update={"force_n": 0.0, "direction": "x"})})})
+    return hashlib.sha256(neutral.model_dump_json().encode()).hexdigest()
+
+
+def snapshot_time(exp: Experiment, plan: GaitPlan) -> float:
+    """The control instant a period before the one in which the push starts [s]."""
+    dt = exp.controller.control_dt_s
+    start = push_start(exp.scenario.push, plan)
+    return max(0.0, (int(start / dt + 1e-9) - 1) * dt)
+
+
+@dataclass
+class Prefix:
+    """A trial kept at :func:`snapshot_time`: the rig, the observation it is at,
+    its log's state (without its file) and the records the log wrote."""
+
+    rig: Any
+    obs: Any
+    log: ControlLog
+    tape: list[tuple]
+
+    @classmethod
+    def take(cls, rig: Any, obs: Any, log: ControlLog) -> "Prefix":
+        """A copy of the trial as it is (its log's records stop being kept)."""
+        tape = log.tape()
+        memo = {id(log._recorder): None}  # the file stays with the trial
+        setup = rig.setup
+        for shared in (setup.description, setup.spec):  # immutable, or not copyable
+            memo[id(shared)] = shared
+        rig_copy, obs_copy, log_copy = copy.deepcopy((rig, obs, log), memo)
+        return cls(rig_copy, obs_copy, log_copy, tape)
+
+    def resume(self, exp: Experiment, log: ControlLog, trial_pushes: tuple[Push, ...]
+               ) -> tuple[Any, Any, ControlLog]:
+        """A copy of the kept trial as trial ``exp``: its pushes, writing into
+        ``log``'s file; the rig, its observation and the log to go on with."""
+        rig, obs, kept_log = copy.deepcopy((self.rig, self.obs, self.log), {
+            id(self.rig.setup.description): self.rig.setup.description,
+            id(self.rig.setup.spec): self.rig.setup.spec})
+        rig.exp = exp
+        rig._wall = time.perf_counter()
+        rig.backend.clear_pushes()
+        for push in trial_pushes:
+            rig.backend.set_push(push.start_s, push.duration_s, [*push.force_n, 0.0])
+        kept_log.take_over(log, self.tape, {
+            "trial.json": exp.model_dump_json(indent=2).encode()})
+        rig._log = kept_log
+        return rig, obs, kept_log
+
+
+_kept: OrderedDict[str, Prefix] = OrderedDict()
+
+
+def kept(key: str | None) -> Prefix | None:
+    """The past kept for ``key`` in this process, if any."""
+    if key is None or key not in _kept:
+        return None
+    _kept.move_to_end(key)
+    return _kept[key]
+
+
+def keep(key: str, prefix: Prefix) -> None:
+    """Keep a past for later trials (the oldest dropped past :data:`KEPT`)."""
+    _kept[key] = prefix
+    while len(_kept) > KEPT:
+        _kept.popitem(last=False)
