@@ -156,6 +156,7 @@ class HumanoidRig:
         exp, setup, plan, dt = self.exp, self.setup, self.plan, self._dt
         p = exp.plant
         self._wall = time.perf_counter()
+        self.simulated_from_s = 0.0  # a trial resumed from a kept past: where it began
         robot = self.backend
         obs = robot.reset(WALK_KEYFRAME)
         for push in trial_pushes:  # a single push, or every push of a ramp
@@ -386,7 +387,8 @@ class HumanoidRig:
         and how a fall began (``fall_*``, :mod:`walking.robot.failure`)."""
         wall = time.perf_counter() - self._wall
         out = _humanoid_metrics(self.exp, obs, np.asarray(self._world_com), self._yaw, wall,
-                                self._extra, self._ik_clipped, self._peak_torque)
+                                self._extra, self._ik_clipped, self._peak_torque,
+                                self.simulated_from_s)
         out["saturated_cycles"] = int(self._saturated_cycles)
         if fell_at is not None:
             out.update({f"fall_{k}": v for k, v in self._failures.diagnose(fell_at).items()})
@@ -395,8 +397,10 @@ class HumanoidRig:
 
 def _humanoid_metrics(exp: Experiment, obs: HumanoidObservation, com: np.ndarray,
                       heading: float, wall: float, extra: dict, ik_clipped: int,
-                      peak_torque: float) -> dict:
-    """``com``: the true COM's ground projection every control cycle, (N, 2) [m]."""
+                      peak_torque: float, simulated_from: float = 0.0) -> dict:
+    """``com``: the true COM's ground projection every control cycle, (N, 2) [m];
+    the real-time factor counts the seconds simulated from ``simulated_from`` [s]
+    (a trial resumed from a kept past, :mod:`harness.run.prefix`) in ``wall`` [s]."""
     distance = float(np.linalg.norm(np.diff(com, axis=0), axis=1).sum())
     offsets = np.asarray(extra["bias"], dtype=float).reshape(-1, 2)
     offsets = offsets[np.all(np.isfinite(offsets), axis=1)]
@@ -414,7 +418,7 @@ def _humanoid_metrics(exp: Experiment, obs: HumanoidObservation, com: np.ndarray
         "zmp_reference_bias_y_m": float(bias[1]),
         "zmp_model_rms_error_three_mass_m": _rms(extra["models"]["three_mass"]),
         "zmp_model_rms_error_lipm_m": _rms(extra["models"]["lipm"]),
-        "realtime_factor": float(obs.time / wall) if wall > 0 else 0.0,
+        "realtime_factor": float((obs.time - simulated_from) / wall) if wall > 0 else 0.0,
         "simulated_s": float(obs.time),
         "wall_time_s": float(wall),
         "ik_clipped_cycles": int(ik_clipped),

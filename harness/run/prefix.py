@@ -82,6 +82,7 @@ class Prefix:
             id(self.rig.setup.spec): self.rig.setup.spec})
         rig.exp = exp
         rig._wall = time.perf_counter()
+        rig.simulated_from_s = float(obs.time)  # its real-time factor counts from here
         rig.backend.clear_pushes()
         for push in trial_pushes:
             rig.backend.set_push(push.start_s, push.duration_s, [*push.force_n, 0.0])
