@@ -155,8 +155,12 @@ def run_trial(exp: Experiment, directory: Path, *,
         try:
             while obs.time < trial_end(exp, plan) - 1e-9:
                 if take_at is not None and obs.time >= take_at - 1e-9:
-                    keep(key, Prefix.take(rig, obs, log))
                     take_at = None
+                    try:  # an optimisation: a past that cannot be kept fails no trial
+                        keep(key, Prefix.take(rig, obs, log))
+                    except Exception as error:
+                        log.event(obs.time, f"past not kept for later trials: {error!r}",
+                                  "warning")
                 try:
                     command = rig.control(obs)
                 except SolverError as error:  # the controller gave up: that is a fall

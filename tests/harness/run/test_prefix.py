@@ -72,3 +72,16 @@ def test_a_resumed_trial_logs_what_one_run_from_the_start_logs(trials):
     config = json.loads(LogReader(resumed.directory / "log.mcap").attachment("trial.json"))
     assert config["scenario"]["push"]["force_n"] == 150.0
     assert config["scenario"]["push"]["direction"] == "y"
+
+
+def test_a_past_that_cannot_be_kept_fails_no_trial(monkeypatch, tmp_path):
+    def refuse(*args):
+        raise TypeError("cannot copy this")
+
+    prefix._kept.clear()
+    monkeypatch.setattr(prefix.Prefix, "take", refuse)
+    result = run_trial(_push_trial(60.0), tmp_path / "trial")
+    assert not result.metrics["fell"]
+    assert prefix.kept(prefix.prefix_key(_push_trial(60.0))) is None
+    events = read_log(result.directory / "log.mcap", "/events")["message"].tolist()
+    assert any("past not kept" in e for e in events)
