@@ -579,76 +579,70 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
               "not its factors. — where undefined or not run."),
         ("table", _shown(table.drop(columns="run"), "row")),
         *_verdict(table), *_push_detail(runs.get("push"))]
-    phases = push_phase_table(runs.get("push_phases"))
-    if phases is not None:
-        blocks += [("h2", "Pushes per direction, gait phase and support foot"),
-                   ("p", "The largest single 100 ms push at the waist withstood while walking "
-                         "in place, by bisection (experiments/push_phases.toml), at the "
-                         "start of a single support, its middle or the start of a double "
-                         "support, on either support foot (in double support: the foot "
-                         "that carried the single support before). The ramp above pushes "
-                         "forward 42 % into a single support on the left foot."),
-                   ("table", phases.map(fmt).set_index("direction"))]
-    failures = failure_table(runs)
-    if failures is not None:
-        blocks += [("h2", "How the searches' first failures failed"),
-                   ("p", "For each search, the smallest value that failed: fall reason "
-                         "(waist_low: the waist sank below 60 % of its height; tilt), when, "
-                         "IK clipping (a target out of the legs' reach), the largest joint "
-                         "torque (limit 50 N m) and ZMP excursion."),
-                   ("table", failures.map(fmt).set_index("row"))]
-    terrain = terrain_table(runs.get("terrain"))
-    if terrain is not None:
-        blocks += [("h2", "Terrain per tile size"),
-                   ("p", "Success: the COM left the square's far edge with no fall. Each "
-                         "fall's diagnosis, over the half second before its onset (the waist "
-                         "tilting past 0.14 rad): the foot that carried most of the weight, "
-                         "a foot carrying most of it with its centre of pressure on its "
-                         "sole's border (edge contact), a loaded foot sliding at its centre "
-                         "of pressure, a joint at its torque limit "
-                         "(walking/robot/failure.py)."),
-                   ("table", terrain.map(fmt).set_index("tile_m"))]
-    hazard = hazard_table(runs.get("terrain"))
-    if hazard is not None:
-        blocks += [("h2", "Falls per metre on the tiles"),
-                   ("p", "The terrain's outcome as a hazard: falls inside the square over "
-                         "the metres walked into it, every trial's distance counted "
-                         "(harness/report/hazard.py). If a fall is equally likely on every "
-                         "metre, the square's crossing rate is exp(-hazard x its length): "
-                         "'crossing predicted' against 'crossing observed' shows how well "
-                         "that holds. The interval is the exact (Garwood) 95 % one; p, the "
-                         "exact two-sided test of the model's hazard against the LIPM's "
-                         "(given both models' falls, the model's are binomial with its "
-                         "share of the metres; over all tiles, per tile size and summed, "
-                         "since the hazard differs between sizes). It uses how far each "
-                         "trial got, so it tells hazards apart that crossing counts cannot."),
-                   ("table", hazard.map(fmt).set_index("tiles"))]
-    paired = paired_table(runs)
-    if paired is not None:
-        blocks += [("h2", "Paired with the LIPM on identical trials"),
-                   ("p", "Every model ran the same trials (tiles, seeds, pushes), so each "
-                         "three-mass model is compared with the LIPM trial by trial. "
-                         "Successes: the pairs where both, only the three-mass model, only "
-                         "the LIPM or neither crossed; success_p, the exact McNemar test "
-                         "(two-sided) of equal success on the pairs where only one "
-                         "crossed. Values (distance before a fall [m], largest withstood "
-                         "push [N]): how many pairs the three-mass model's is higher, "
-                         "lower or equal; value_p, the exact sign test on the unequal "
-                         "pairs; the median of (three-mass - LIPM). A p-value above 0.05 "
-                         "says these trials cannot tell the models apart "
-                         "(harness/report/paired.py)."),
-                   ("table", paired.map(fmt).set_index("comparison"))]
-    zmp = zmp_table(runs)
-    if len(zmp):
-        blocks += [("h2", "ZMP prediction against the ankle force/torque sensors"),
-                   ("p", "The paper's underlying claim, tested directly: RMS error [mm], "
-                         "mean over every trial each controller ran. prediction: the "
-                         "controller's model's ZMP for an instant, predicted one cycle "
-                         "before, against the sensors' ZMP then. eq4 and cart_table: on the "
-                         "same trials' true motion, the three-mass ZMP (eq. (4), legs and "
-                         "torso) and the one-mass cart-table ZMP (whole-body COM) against the "
-                         "sensors: one motion, two equations."),
-                   ("table", zmp.map(fmt).set_index("scenario"))]
+    blocks += _table_section(
+        "Pushes per direction, gait phase and support foot",
+        push_phase_table(runs.get("push_phases")), "direction",
+        "The largest single 100 ms push at the waist withstood while walking "
+        "in place, by bisection (experiments/push_phases.toml), at the "
+        "start of a single support, its middle or the start of a double "
+        "support, on either support foot (in double support: the foot "
+        "that carried the single support before). The ramp above pushes "
+        "forward 42 % into a single support on the left foot.")
+    blocks += _table_section(
+        "How the searches' first failures failed",
+        failure_table(runs), "row",
+        "For each search, the smallest value that failed: fall reason "
+        "(waist_low: the waist sank below 60 % of its height; tilt), when, "
+        "IK clipping (a target out of the legs' reach), the largest joint "
+        "torque (limit 50 N m) and ZMP excursion.")
+    blocks += _table_section(
+        "Terrain per tile size",
+        terrain_table(runs.get("terrain")), "tile_m",
+        "Success: the COM left the square's far edge with no fall. Each "
+        "fall's diagnosis, over the half second before its onset (the waist "
+        "tilting past 0.14 rad): the foot that carried most of the weight, "
+        "a foot carrying most of it with its centre of pressure on its "
+        "sole's border (edge contact), a loaded foot sliding at its centre "
+        "of pressure, a joint at its torque limit "
+        "(walking/robot/failure.py).")
+    blocks += _table_section(
+        "Falls per metre on the tiles",
+        hazard_table(runs.get("terrain")), "tiles",
+        "The terrain's outcome as a hazard: falls inside the square over "
+        "the metres walked into it, every trial's distance counted "
+        "(harness/report/hazard.py). If a fall is equally likely on every "
+        "metre, the square's crossing rate is exp(-hazard x its length): "
+        "'crossing predicted' against 'crossing observed' shows how well "
+        "that holds. The interval is the exact (Garwood) 95 % one; p, the "
+        "exact two-sided test of the model's hazard against the LIPM's "
+        "(given both models' falls, the model's are binomial with its "
+        "share of the metres; over all tiles, per tile size and summed, "
+        "since the hazard differs between sizes). It uses how far each "
+        "trial got, so it tells hazards apart that crossing counts cannot.")
+    blocks += _table_section(
+        "Paired with the LIPM on identical trials",
+        paired_table(runs), "comparison",
+        "Every model ran the same trials (tiles, seeds, pushes), so each "
+        "three-mass model is compared with the LIPM trial by trial. "
+        "Successes: the pairs where both, only the three-mass model, only "
+        "the LIPM or neither crossed; success_p, the exact McNemar test "
+        "(two-sided) of equal success on the pairs where only one "
+        "crossed. Values (distance before a fall [m], largest withstood "
+        "push [N]): how many pairs the three-mass model's is higher, "
+        "lower or equal; value_p, the exact sign test on the unequal "
+        "pairs; the median of (three-mass - LIPM). A p-value above 0.05 "
+        "says these trials cannot tell the models apart "
+        "(harness/report/paired.py).")
+    blocks += _table_section(
+        "ZMP prediction against the ankle force/torque sensors",
+        zmp_table(runs), "scenario",
+        "The paper's underlying claim, tested directly: RMS error [mm], "
+        "mean over every trial each controller ran. prediction: the "
+        "controller's model's ZMP for an instant, predicted one cycle "
+        "before, against the sensors' ZMP then. eq4 and cart_table: on the "
+        "same trials' true motion, the three-mass ZMP (eq. (4), legs and "
+        "torso) and the one-mass cart-table ZMP (whole-body COM) against the "
+        "sensors: one motion, two equations.")
     figures = figure_blocks(runs, out / "figures")
     if figures:
         blocks += [("h2", "Figures"), *figures]
@@ -665,6 +659,15 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
     if used:
         blocks += [("h2", "Runs"), ("p", "; ".join(used) + ".")]
     return write_blocks(blocks, out)
+
+
+def _table_section(title: str, table: pd.DataFrame | None, index: str, text: str
+                   ) -> list[Block]:
+    """A report section: a heading, what the table shows, the table (none when the
+    table is missing or empty)."""
+    if table is None or not len(table):
+        return []
+    return [("h2", title), ("p", text), ("table", table.map(fmt).set_index(index))]
 
 
 def _push_detail(run: Run | None) -> list[Block]:
