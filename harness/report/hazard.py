@@ -28,6 +28,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from harness.report.paired import binomial_pmf, two_sided_p
+
 
 def _poisson_cdf(k: int, mean: float) -> float:
     """P(X <= k) for X ~ Poisson(mean)."""
@@ -115,12 +117,9 @@ def stratified_rate_ratio_test(strata: Sequence[tuple[FallRate, FallRate]]) -> f
         if a.metres == 0 or b.metres == 0:
             continue
         used += 1
-        n, share = a.falls + b.falls, b.metres / (a.metres + b.metres)
-        stratum = [math.comb(n, i) * share**i * (1 - share) ** (n - i) for i in range(n + 1)]
+        n = a.falls + b.falls
+        stratum = binomial_pmf(n, b.metres / (a.metres + b.metres))
         pmf = [sum(pmf[j] * stratum[i - j] for j in range(max(0, i - n), min(i, len(pmf) - 1) + 1))
                for i in range(len(pmf) + n)]
         observed += b.falls
-    if not used:
-        return math.nan
-    likeliest = pmf[observed] * (1 + 1e-7)  # ties up to rounding count as as likely
-    return min(1.0, sum(q for q in pmf if q <= likeliest))
+    return two_sided_p(pmf, observed) if used else math.nan

@@ -42,17 +42,27 @@ def wilson_interval(successes: int, trials: int, z: float = Z_95) -> tuple[float
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
+def binomial_pmf(n: int, p: float) -> list[float]:
+    """P(X = i) for i = 0..n, X ~ Binomial(n, p)."""
+    return [math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(n + 1)]
+
+
+def two_sided_p(pmf: Sequence[float], k: int) -> float:
+    """Exact two-sided p-value of outcome ``k`` of a discrete distribution: the
+    total probability of every outcome no more likely than ``k`` (as R's
+    ``binom.test``)."""
+    observed = pmf[k] * (1 + 1e-7)  # ties up to rounding count as as likely
+    return min(1.0, sum(q for q in pmf if q <= observed))
+
+
 def binomial_test_p(k: int, n: int, p: float) -> float:
     """Two-sided exact binomial p-value of ``k`` of ``n`` at success probability
-    ``p``: the total probability of every outcome no more likely than ``k``
-    (as R's ``binom.test``); 1 when ``n`` is 0."""
+    ``p`` (:func:`two_sided_p`); 1 when ``n`` is 0."""
     if not 0 <= k <= n or not 0.0 < p < 1.0:
         raise ValueError(f"need 0 <= k <= n and 0 < p < 1, got k = {k}, n = {n}, p = {p}")
     if n == 0:
         return 1.0
-    probabilities = [math.comb(n, i) * p**i * (1 - p) ** (n - i) for i in range(n + 1)]
-    observed = probabilities[k] * (1 + 1e-7)  # ties up to rounding count as as likely
-    return min(1.0, sum(q for q in probabilities if q <= observed))
+    return two_sided_p(binomial_pmf(n, p), k)
 
 
 def sign_test_p(k: int, n: int) -> float:

@@ -156,11 +156,10 @@ class HumanoidRig:
         exp, setup, plan, dt = self.exp, self.setup, self.plan, self._dt
         p = exp.plant
         self._wall = time.perf_counter()
-        self.simulated_from_s = 0.0  # a trial resumed from a kept past: where it began
+        self._simulated_from = 0.0
         robot = self.backend
         obs = robot.reset(WALK_KEYFRAME)
-        for push in trial_pushes:  # a single push, or every push of a ramp
-            robot.set_push(push.start_s, push.duration_s, [*push.force_n, 0.0])
+        self._schedule(trial_pushes)
         self.sensing = Sensing(setup, p.ground_truth_state)
         command = WaistFeetCommand(setup.controller, plan, setup.mass_map, dt, p.ik_substeps)
         self.framework = WalkingFramework(setup.controller, plan, framework_settings(exp),
@@ -204,6 +203,21 @@ class HumanoidRig:
             "ground_truth_state": p.ground_truth_state},
             plan, setup.description.root, setup.terrain)
         return obs
+
+    def _schedule(self, trial_pushes: tuple[Push, ...]) -> None:
+        """The pushes on the waist: a single push, or every push of a ramp."""
+        for push in trial_pushes:
+            self.backend.set_push(push.start_s, push.duration_s, [*push.force_n, 0.0])
+
+    def resume(self, exp: Experiment, trial_pushes: tuple[Push, ...], log: HumanoidLog,
+               t: float) -> None:
+        """Go on at ``t`` [s] as trial ``exp`` (a copy of a kept past,
+        :mod:`harness.run.prefix`): its pushes instead of the kept trial's, its log,
+        and its real-time factor counted from now."""
+        self.exp, self._log = exp, log
+        self._wall, self._simulated_from = time.perf_counter(), t
+        self.backend.clear_pushes()
+        self._schedule(trial_pushes)
 
     def control(self, obs: HumanoidObservation) -> np.ndarray:
         """Measure, run the framework, and turn its targets into joint targets
@@ -388,7 +402,7 @@ class HumanoidRig:
         wall = time.perf_counter() - self._wall
         out = _humanoid_metrics(self.exp, obs, np.asarray(self._world_com), self._yaw, wall,
                                 self._extra, self._ik_clipped, self._peak_torque,
-                                self.simulated_from_s)
+                                self._simulated_from)
         out["saturated_cycles"] = int(self._saturated_cycles)
         if fell_at is not None:
             out.update({f"fall_{k}": v for k, v in self._failures.diagnose(fell_at).items()})

@@ -19,7 +19,6 @@ times whole trials. Copies are kept per process, the most recent
 
 import copy
 import hashlib
-import time
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
@@ -66,30 +65,27 @@ class Prefix:
     def take(cls, rig: Any, obs: Any, log: ControlLog) -> "Prefix":
         """A copy of the trial as it is (its log's records stop being kept)."""
         tape = log.tape()
-        memo = {id(log._recorder): None}  # the file stays with the trial
-        setup = rig.setup
-        for shared in (setup.description, setup.spec):  # immutable, or not copyable
-            memo[id(shared)] = shared
-        rig_copy, obs_copy, log_copy = copy.deepcopy((rig, obs, log), memo)
-        return cls(rig_copy, obs_copy, log_copy, tape)
+        no_file = {id(log._recorder): None}  # the file stays with the trial
+        return cls(*_copied(rig, obs, log, no_file), tape)
 
     def resume(self, exp: Experiment, log: ControlLog, trial_pushes: tuple[Push, ...]
                ) -> tuple[Any, Any, ControlLog]:
         """A copy of the kept trial as trial ``exp``: its pushes, writing into
         ``log``'s file; the rig, its observation and the log to go on with."""
-        rig, obs, kept_log = copy.deepcopy((self.rig, self.obs, self.log), {
-            id(self.rig.setup.description): self.rig.setup.description,
-            id(self.rig.setup.spec): self.rig.setup.spec})
-        rig.exp = exp
-        rig._wall = time.perf_counter()
-        rig.simulated_from_s = float(obs.time)  # its real-time factor counts from here
-        rig.backend.clear_pushes()
-        for push in trial_pushes:
-            rig.backend.set_push(push.start_s, push.duration_s, [*push.force_n, 0.0])
+        rig, obs, kept_log = _copied(self.rig, self.obs, self.log)
         kept_log.take_over(log, self.tape, {
             "trial.json": exp.model_dump_json(indent=2).encode()})
-        rig._log = kept_log
+        rig.resume(exp, trial_pushes, kept_log, float(obs.time))
         return rig, obs, kept_log
+
+
+def _copied(rig: Any, obs: Any, log: ControlLog, memo: dict | None = None) -> tuple:
+    """Deep copies of a rig, its observation and its log, sharing what is immutable
+    or cannot be copied (the robot description, the MuJoCo spec)."""
+    memo = dict(memo or {})
+    for shared in (rig.setup.description, rig.setup.spec):
+        memo[id(shared)] = shared
+    return copy.deepcopy((rig, obs, log), memo)
 
 
 _kept: OrderedDict[str, Prefix] = OrderedDict()
