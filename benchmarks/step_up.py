@@ -31,11 +31,17 @@ from harness.run.runner import run_experiments
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("lipm", "three_mass")
 EDGES = [round(0.25 + 0.01 * i, 2) for i in range(20)]
-BLOCK = ["scenario.n_steps=22", "scenario.terrain.size_m=1.0",
-         "scenario.terrain.min_height_m=0.025", "scenario.terrain.max_height_m=0.025",
-         "scenario.terrain.ground_height_m=0.0", "recording.enabled=false",
-         f"compare={json.dumps(list(MODELS))}",
-         f'sweep={{"scenario.terrain.start_x_m" = {EDGES}}}']
+
+
+def block(edges: list[float], models: tuple[str, ...], recording: bool = False) -> list[str]:
+    """terrain.toml's overrides for the 1 m block 25 mm high, its near edge at each
+    of ``edges`` [m], walked by ``models``."""
+    return ["scenario.n_steps=22", "scenario.terrain.size_m=1.0",
+            "scenario.terrain.min_height_m=0.025", "scenario.terrain.max_height_m=0.025",
+            "scenario.terrain.ground_height_m=0.0",
+            f"recording.enabled={str(recording).lower()}",
+            f"compare={json.dumps(list(models))}",
+            f'sweep={{"scenario.terrain.start_x_m" = {edges}}}']
 
 
 def outcome(result: dict, block_m: float) -> str:
@@ -48,17 +54,17 @@ def outcome(result: dict, block_m: float) -> str:
 
 def main(overrides: list[str]) -> None:
     path = ROOT / "experiments" / "terrain.toml"
-    exp, data = load_experiment(path, [*BLOCK, *overrides])
+    exp, data = load_experiment(path, [*block(EDGES, MODELS), *overrides])
     loaded = [(exp, data, path.read_text())]
     directory, = run_experiments(loaded, Path(tempfile.mkdtemp(prefix="tmh-step-up-")))
     results = json.loads((directory / "metrics.json").read_text())["results"]
-    block = exp.scenario.terrain.size_m
+    length = exp.scenario.terrain.size_m
     print(f"a 25 mm step up, edge at {EDGES[0]}-{EDGES[-1]} m"
           + (f" ({' '.join(overrides)})" if overrides else ""))
     for model in MODELS:
         rows = sorted((r for r in results if r["model"] == model),
                       key=lambda r: r["point"]["scenario.terrain.start_x_m"])
-        print(f"  {model:12} {''.join(outcome(r, block) for r in rows)}  "
+        print(f"  {model:12} {''.join(outcome(r, length) for r in rows)}  "
               f"{sum(r['succeeded'] for r in rows)} of {len(rows)}")
 
 
