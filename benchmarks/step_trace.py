@@ -11,7 +11,8 @@ the first step until the end or the fall:
   offset) and how far the sole trails it [m];
 - the COM's x [m] and forward velocity [m/s].
 
-Then a summary: the largest same-instant swing lag before the block, and each
+Then a summary: the largest same-instant swing lag, the peak applied joint
+torque and the peak feed-forward before the block, and each
 landing (the sole's x 0.1 s after the plan ends its horizontal travel, its
 target, and how much of the sole lies on the block). Run from the repository
 root (a few seconds), with any overrides of terrain.toml (as for ``--set``)
@@ -82,10 +83,13 @@ def trace(log: Path, edge: float) -> None:
               f"{com[i + 1, 0]:6.3f} {com_v[i + 1, 0]:+6.3f}")
     if lags:
         print(f"largest same-instant swing lag before the block: {max(lags):.3f} m")
-    before = (t < landings[0][0]) if landings else np.ones(len(t), dtype=bool)
+    on_block = [time for time, _, x, _ in landings if x + SOLE_HALF_M > edge]
+    before = t < on_block[0] if on_block else np.ones(len(t), dtype=bool)
     feedforward = np.abs(np.stack(r.feedforward_torques.to_numpy())[before]).max()
-    print(f"until the first landing: peak applied joint torque "
-          f"{r.peak_torque_nm.to_numpy()[before].max():.0f} N m, peak feed-forward "
+    applied = r.peak_torque_nm.to_numpy()
+    peak = int(np.argmax(np.where(before, applied, -np.inf)))
+    print(f"before the block: peak applied joint torque {applied[peak]:.0f} N m "
+          f"(at {t[peak]:.2f} s), peak feed-forward "
           f"{feedforward:.0f} N m (it holds the damping kv qd about the planned joint "
           f"velocity, which the servo's own damping takes back)")
     for time, side, x, aim in landings:
