@@ -298,14 +298,15 @@ def _magnitude(value: float | None) -> float | None:
 
 #: The fall diagnosis (``walking.robot.failure``) counted in the terrain table.
 FAILURE_FLAGS = ("edge_contact", "slip", "torque_saturation")
+FALL_DIRECTIONS = ("forward", "backward", "left", "right")
 
 
 def terrain_table(run: Run | None) -> pd.DataFrame | None:
     """Per tile size and model: success rate (and its Wilson 95 % interval), mean
     distance covered before a fall, and the failure modes of its falls (``falls``:
     how many; the foot that carried the robot as its fall began, ``left / right /
-    both``; how many began with a sole on an edge, a slipping foot, a joint at its
-    torque limit)."""
+    both``; which way the waist leaned then; how many began with a sole on an edge,
+    a slipping foot, a joint at its torque limit)."""
     if run is None:
         return None
     rows, trials = [], {}
@@ -316,6 +317,7 @@ def terrain_table(run: Run | None) -> pd.DataFrame | None:
         falls = [t for t in trials[model]
                  if t["point"].get("scenario.terrain.tile_m") == tile and t.get("fell")]
         feet = [t.get("fall_foot") for t in falls]
+        ways = [t.get("fall_direction") for t in falls]
         low, high = wilson_interval(round(aggregate["success_rate"] * aggregate["trials"]),
                                     aggregate["trials"])
         row = {"tile_m": tile, "controller": aggregate["model"], "trials": aggregate["trials"],
@@ -324,7 +326,9 @@ def terrain_table(run: Run | None) -> pd.DataFrame | None:
                "distance_before_fall_m": aggregate.get("distance_before_fall_m_mean"),
                "falls": len(falls),
                "fall foot (left / right / both)": " / ".join(
-                   str(feet.count(side)) for side in ("left", "right", "both"))}
+                   str(feet.count(side)) for side in ("left", "right", "both")),
+               "fall direction (forward / backward / left / right)": " / ".join(
+                   str(ways.count(way)) for way in FALL_DIRECTIONS)}
         row.update({flag.replace("_", " "): sum(bool(t.get(f"fall_{flag}")) for t in falls)
                     for flag in FAILURE_FLAGS})
         rows.append(row)

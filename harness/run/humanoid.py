@@ -332,7 +332,8 @@ class HumanoidRig:
         self._saturated_cycles += saturated > 0
         kin = self.setup.kinematics
         foot_cops = self._feet.cops  # measured this cycle by the foot stabilizers
-        self._failures.add(t, tilt, -obs.ankle_forces[:, 2], foot_cops,
+        lean = rotate(-wyaw, waist_R[:2, 2])  # its up axis, in its heading frame
+        self._failures.add(t, tilt, lean, -obs.ankle_forces[:, 2], foot_cops,
                            lambda: sliding_speeds(obs, foot_cops, kin.ft_height), joint_torques)
         torques = self._torques
         self.clock.mark(TRUTH)

@@ -51,6 +51,7 @@ def test_the_table2_report_of_the_reduced_runs_has_its_figures(reduced_runs, tmp
     assert "## Pushes per direction, gait phase and support foot" in report
     assert "Missing experiments" not in report
     assert "fall foot (left / right / both)" in report and "edge contact" in report
+    assert "fall direction (forward / backward / left / right)" in report
     assert "## Paired with the LIPM on identical trials" in report
     assert "success 95 % interval" in report
     assert "## Falls per metre on the tiles" in report and "crossing predicted" in report
