@@ -13,6 +13,7 @@ at 0.3 m and one at 3.9 m differ). The fit of the model shows in the predicted
 against the observed crossing rate.
 
 - :func:`fall_rate`: the hazard with its exact (Garwood) 95 % interval;
+  :func:`square_fall_rate` that of terrain trials, from their metrics;
 - :func:`rate_ratio_test`: B's hazard against A's, the exact conditional test
   (given the falls of both, B's count is binomial with B's share of the metres
   under "equal hazards"), two-sided; :func:`stratified_rate_ratio_test` the same
@@ -96,6 +97,16 @@ def fall_rate(falls: int, metres: float) -> FallRate:
         return FallRate(falls, 0.0, math.nan, math.nan, math.nan)
     low, high = poisson_interval(falls)
     return FallRate(falls, float(metres), falls / metres, low / metres, high / metres)
+
+
+def square_fall_rate(trials: Sequence[dict], size_m: float) -> FallRate:
+    """The hazard of terrain trials (their metrics: ``fell``,
+    ``distance_before_fall_m``) in a square ``size_m`` long: the falls inside it
+    over the metres walked into it. A fall past the far edge (stepping off the last
+    tiles) is no fall in the square."""
+    falls = sum(bool(t.get("fell")) and t["distance_before_fall_m"] < size_m - 1e-9
+                for t in trials)
+    return fall_rate(falls, sum(t["distance_before_fall_m"] for t in trials))
 
 
 def rate_ratio_test(a: FallRate, b: FallRate) -> float:

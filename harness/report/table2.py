@@ -37,7 +37,11 @@ import pandas as pd
 from harness.log.provenance import ROOT
 from harness.report import plots
 from harness.report.experiment import damaged_blocks
-from harness.report.hazard import fall_rate, rate_ratio_test, stratified_rate_ratio_test
+from harness.report.hazard import (
+    rate_ratio_test,
+    square_fall_rate,
+    stratified_rate_ratio_test,
+)
 from harness.report.pages import Block, fmt, write_blocks
 from harness.report.paired import paired_outcomes, paired_signs, wilson_interval
 from harness.report.runs import DamagedRunError, Run, finished_runs
@@ -350,10 +354,7 @@ def hazard_table(run: Run | None) -> pd.DataFrame | None:
     tiles = sorted({t["point"].get("scenario.terrain.tile_m") for t in trials[BASELINE]})
 
     def rate(chosen: list[dict]):
-        # a fall past the far edge (stepping off the last tiles) is no fall in it
-        falls = sum(bool(t.get("fell")) and t["distance_before_fall_m"] < size - 1e-9
-                    for t in chosen)
-        return fall_rate(falls, sum(t["distance_before_fall_m"] for t in chosen))
+        return square_fall_rate(chosen, size)
 
     per_tile = {(m, tile): [t for t in trials[m]
                             if t["point"].get("scenario.terrain.tile_m") == tile]

@@ -8,6 +8,7 @@ from harness.report.hazard import (
     fall_rate,
     poisson_interval,
     rate_ratio_test,
+    square_fall_rate,
     stratified_rate_ratio_test,
 )
 from harness.report.paired import binomial_test_p, sign_test_p
@@ -104,3 +105,11 @@ def test_the_table_counts_falls_inside_the_square_and_stratifies_by_tile(monkeyp
     assert table.loc[("all", "three_mass"), "p"] == pytest.approx(
         stratified_rate_ratio_test(strata))
     assert ("all", "three_mass_prescribed") not in table.index
+
+
+def test_square_fall_rate_counts_the_falls_inside_the_square_over_the_metres_into_it():
+    trials = [{"fell": True, "distance_before_fall_m": 1.5},
+              {"fell": True, "distance_before_fall_m": 4.0},  # stepping off the far edge
+              {"fell": False, "distance_before_fall_m": 4.0}]
+    rate = square_fall_rate(trials, 4.0)
+    assert (rate.falls, rate.metres) == (1, 9.5)
