@@ -1,0 +1,150 @@
+"""The last second before a fall, cycle by cycle, from a recorded humanoid trial.
+
+Picks a fallen trial of a finished run (``tmh run``; recording on, the default)
+and prints, from its log, every other control cycle from ``--before`` seconds
+ahead of the fall's onset (``fall_onset_s`` of :mod:`walking.robot.failure`) to
+just after it:
+
+- each sole's world y and z [m] and its roll and pitch [rad] (the encoders' leg
+  chain under the IMU's waist attitude, as the landing compliance sees it);
+- the true COM's world y [m], its y velocity [m/s] and its DCM's y, ``y + vy /
+  omega`` [m] (``omega`` of a 0.5 m pendulum);
+- the F/T ZMP's world y [m], each foot's CoP error (measured less wanted, y, in
+  its sole's frame; blank when the foot is not loaded) and the landing
+  compliance's mode per foot (0 stiff, 1 soft in the air, 2 landed and soft, 3
+  stiffening);
+- the waist's tilt [rad].
+
+Trials are filtered by ``--model``, ``--foot`` (the foot that carried the fall's
+onset) and ``--direction`` (``fall_direction``), then ``--index`` picks one.
+
+With ``--landings`` it reads every trial of the run instead and prints, per
+model, where the DCM was 0.1 s after each touchdown (landing compliance mode 2),
+sideways from the landed sole's centre in the waist's heading frame, positive
+outward (to the left of a left foot): over the landings of the trials that did
+not fall, and at the last landing before the onset of the foot that carried an
+outward fall (``fall_direction`` the side of ``fall_foot``). The sole reaches 0.05
+m outward of its centre. Run from the repository root (a second or two; about a
+minute with ``--landings`` on the terrain run of Table 2):
+
+    python benchmarks/fall_trace.py runs/terrain/<run> [--model three_mass]
+        [--foot right] [--direction right] [--index 0] [--before 1.3]
+    python benchmarks/fall_trace.py runs/terrain/<run> --landings
+"""
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from harness.log.reader import read_log
+from harness.report.runs import Run
+from harness.report.table2 import all_trials
+from walking.robot.description import load_description
+from walking.robot.kinematics import kinematics
+from walking.robot.landing_compliance import sole_slopes
+from walking.robot.rotations import quat_to_matrix
+
+ROOT = Path(__file__).resolve().parents[1]
+OMEGA = float(np.sqrt(9.81 / 0.5))  # [1/s], the DCM's pendulum
+SETTLE_ROWS = 5  # the DCM is read 0.1 s (5 cycles) after a touchdown
+MODELS = ("lipm", "three_mass", "three_mass_prescribed")
+
+
+def _floats(column) -> np.ndarray:
+    """A logged column of nested lists with None (not loaded) as NaN."""
+    def clean(v):
+        return np.nan if v is None else [clean(x) for x in v] if isinstance(v, list) else v
+    return np.array([clean(list(row)) for row in column], dtype=float)
+
+
+def landing_offsets(run: Run, trial: dict) -> list[tuple[int, bool, float]]:
+    """Per touchdown of ``trial`` before its fall's onset (or its end): the foot
+    (0 left, 1 right), whether it is that foot's last touchdown before the onset,
+    and the DCM's outward offset [m] from the sole's centre 0.1 s later."""
+    r = read_log(run.trial_file(trial["path"], "log.mcap"), "/robot")
+    t, yaw = r.log_time_s.to_numpy(), r.waist_yaw_rad.to_numpy()
+    soles, mode = np.stack(r.sole_positions.to_numpy()), np.stack(r.landing_mode.to_numpy())
+    dcm = (np.stack(r.true_com.to_numpy())[:, :2]
+           + np.stack(r.true_com_velocity.to_numpy())[:, :2] / OMEGA)
+    end = trial["fall_onset_s"] if trial.get("fell") else t[-1]
+    out = []
+    for foot in (0, 1):
+        touchdowns = [i for i in np.flatnonzero((mode[1:, foot] == 2)
+                                                & (mode[:-1, foot] != 2)) + 1
+                      if i + SETTLE_ROWS < len(t) and t[i + SETTLE_ROWS] <= end]
+        for n, i in enumerate(touchdowns):
+            j = i + SETTLE_ROWS
+            dx, dy = dcm[j] - soles[j, foot, :2]
+            sideways = -np.sin(yaw[j]) * dx + np.cos(yaw[j]) * dy  # left of the heading
+            out.append((foot, n == len(touchdowns) - 1, sideways if foot == 0 else -sideways))
+    return out
+
+
+def landings(run: Run) -> None:
+    """The ``--landings`` table (module docstring)."""
+    print(f"{'model':22} | {'landings (no fall): median, max, beyond 0.05 m':>47} | "
+          f"{'outward falls, last landing: median, max, beyond':>50}")
+    for model in MODELS:
+        kept, fallen = [], []
+        for trial in all_trials(run, model):
+            offsets = landing_offsets(run, trial)
+            if not trial.get("fell"):
+                kept += [off for _, _, off in offsets]
+            elif trial.get("fall_direction") == trial.get("fall_foot"):  # outward
+                side = ("left", "right").index(trial["fall_foot"])
+                fallen += [off for foot, last, off in offsets if foot == side and last]
+        cells = [f"{len(v)}: {np.median(v):+.3f}, {np.max(v):+.3f}, {np.sum(np.array(v) > 0.05)}"
+                 if v else "-" for v in (kept, fallen)]
+        print(f"{model:22} | {cells[0]:>47} | {cells[1]:>50}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path)
+    parser.add_argument("--model", default="three_mass")
+    parser.add_argument("--foot", choices=("left", "right", "both"))
+    parser.add_argument("--direction", choices=("forward", "backward", "left", "right"))
+    parser.add_argument("--index", type=int, default=0)
+    parser.add_argument("--before", type=float, default=1.3, help="seconds before the onset")
+    parser.add_argument("--landings", action="store_true",
+                        help="the DCM at every touchdown instead (module docstring)")
+    args = parser.parse_args()
+    run = Run.load(args.run)
+    if args.landings:
+        landings(run)
+        return
+    fallen = [t for t in all_trials(run, args.model) if t.get("fell")
+              and t.get("fall_onset_s") is not None
+              and args.foot in (None, t.get("fall_foot"))
+              and args.direction in (None, t.get("fall_direction"))]
+    if not fallen:
+        raise SystemExit(f"{args.run}: no fallen {args.model} trial with a diagnosis matches")
+    trial = fallen[min(args.index, len(fallen) - 1)]
+    onset = trial["fall_onset_s"]
+    distance = trial.get("distance_before_fall_m", 0.0)
+    print(f"{trial['path']} {trial['point']}: fell at {distance:.2f} m, "
+          f"onset {onset:.2f} s, foot {trial.get('fall_foot')}, "
+          f"direction {trial.get('fall_direction')} ({len(fallen)} such trials)")
+    r = read_log(run.trial_file(trial["path"], "log.mcap"), "/robot")
+    t = r.log_time_s.to_numpy()
+    soles, com = np.stack(r.sole_positions.to_numpy()), np.stack(r.true_com.to_numpy())
+    vel, q = np.stack(r.true_com_velocity.to_numpy()), np.stack(r.joint_positions.to_numpy())
+    waist, tilt = np.stack(r.waist_quat.to_numpy()), r.waist_tilt_rad.to_numpy()
+    zmp, cop_error = _floats(r.zmp_measured_world), _floats(r.cop_error_m)
+    mode = np.stack(r.landing_mode.to_numpy())
+    kin = kinematics(load_description(ROOT / "walking" / "robots" / "coman"))
+    print(f"{'t [s]':>6} | {'left y     z   roll pitch':>25} | {'right y    z   roll pitch':>25} | "
+          f"{'COM y    vy  DCM y':>19} | {'ZMP y':>6} | {'CoP err L  R':>13} | mode | tilt")
+    for i in np.flatnonzero((t > onset - args.before) & (t < onset + 0.1))[::2]:
+        slope = sole_slopes(kin, q[i], quat_to_matrix(waist[i]))
+        feet = [f"{soles[i, k, 1]:+.3f} {soles[i, k, 2]:.3f} {slope[k, 0]:+.2f} {slope[k, 1]:+.2f}"
+                for k in (0, 1)]
+        errors = " ".join(" " * 6 if np.isnan(e) else f"{e:+.3f}" for e in cop_error[i, :, 1])
+        print(f"{t[i]:6.2f} | {feet[0]:>25} | {feet[1]:>25} | {com[i, 1]:+.3f} {vel[i, 1]:+.2f} "
+              f"{com[i, 1] + vel[i, 1] / OMEGA:+.3f} | {zmp[i, 1]:+.3f} | {errors} | "
+              f"{mode[i, 0]} {mode[i, 1]}  | {tilt[i]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
