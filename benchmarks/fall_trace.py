@@ -39,7 +39,7 @@ import numpy as np
 
 from harness.log.reader import read_log
 from harness.report.runs import Run
-from harness.report.table2 import all_trials
+from harness.report.table2 import MODELS, all_trials
 from walking.robot.description import load_description
 from walking.robot.kinematics import kinematics
 from walking.robot.landing_compliance import sole_slopes
@@ -48,7 +48,6 @@ from walking.robot.rotations import quat_to_matrix
 ROOT = Path(__file__).resolve().parents[1]
 OMEGA = float(np.sqrt(9.81 / 0.5))  # [1/s], the DCM's pendulum
 SETTLE_ROWS = 5  # the DCM is read 0.1 s (5 cycles) after a touchdown
-MODELS = ("lipm", "three_mass", "three_mass_prescribed")
 
 
 def _floats(column) -> np.ndarray:

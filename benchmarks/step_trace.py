@@ -40,7 +40,6 @@ from walking.robot.landing_compliance import sole_slopes
 from walking.robot.rotations import quat_to_matrix
 
 ROOT = Path(__file__).resolve().parents[1]
-SOLE_HALF_M = 0.1  # half of COMAN's sole length (robot.toml's foot corners)
 BLOCK_M = 1.0  # the block's length (step_up.block)
 SETTLE_ROWS = 5  # a landed sole's x is read 0.1 s after its travel ended (5 cycles)
 
@@ -56,6 +55,7 @@ def trace(log: Path, edge: float) -> None:
     q = np.stack(r.joint_positions.to_numpy())
     waist = np.stack(r.waist_quat.to_numpy())
     kin = kinematics(load_description(ROOT / "walking" / "robots" / "coman"))
+    half = float(kin.legs[0].sole_half[0])  # half the sole's length [m]
     # row i's target is where the sole should be at row i + 1
     now, target = soles[1:], targets[:-1]
     moving = np.linalg.norm(np.diff(targets[:, :, :2], axis=0), axis=2) > 1e-4  # (n-1, 2)
@@ -74,7 +74,7 @@ def trace(log: Path, edge: float) -> None:
             aim = target[i, k] - offset
             lag = aim[0] - now[i, k, 0]
             text = f"{'LR'[k]} {aim[0]:6.3f} {lag:+7.3f}"
-            if now[i, k, 0] + SOLE_HALF_M < edge:
+            if now[i, k, 0] + half < edge:
                 lags.append(lag)
             if i + 1 < len(moving) and not moving[i + 1, k]:  # its travel ends
                 later = min(i + SETTLE_ROWS, len(now) - 1)
@@ -83,7 +83,7 @@ def trace(log: Path, edge: float) -> None:
               f"{com[i + 1, 0]:6.3f} {com_v[i + 1, 0]:+6.3f}")
     if lags:
         print(f"largest same-instant swing lag before the block: {max(lags):.3f} m")
-    on_block = [time for time, _, x, _ in landings if x + SOLE_HALF_M > edge]
+    on_block = [time for time, _, x, _ in landings if x + half > edge]
     before = t < on_block[0] if on_block else np.ones(len(t), dtype=bool)
     feedforward = np.abs(np.stack(r.feedforward_torques.to_numpy())[before]).max()
     applied = r.peak_torque_nm.to_numpy()
@@ -93,7 +93,7 @@ def trace(log: Path, edge: float) -> None:
           f"{feedforward:.0f} N m (it holds the damping kv qd about the planned joint "
           f"velocity, which the servo's own damping takes back)")
     for time, side, x, aim in landings:
-        on = max(0.0, min(x + SOLE_HALF_M, edge + BLOCK_M) - max(x - SOLE_HALF_M, edge))
+        on = max(0.0, min(x + half, edge + BLOCK_M) - max(x - half, edge))
         print(f"{time:5.2f} s: {side}'s travel ends; 0.1 s later its sole is at x {x:.3f} m "
               f"(target {aim:.3f}, {aim - x:+.3f} short), {100 * on:.1f} cm of it on the block")
     events = read_log(log, "/events").message.to_numpy()

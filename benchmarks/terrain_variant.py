@@ -27,7 +27,6 @@ from harness.run.runner import run_experiments
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ("lipm", "three_mass")
-TILES = (0.1, 0.2, 0.25)
 
 
 def seeds(text: str) -> list[int]:
@@ -45,7 +44,8 @@ def main() -> None:
     parser.add_argument("overrides", nargs="+", help="--set overrides of terrain.toml")
     args = parser.parse_args()
     path = ROOT / "experiments" / "terrain.toml"
-    common = [f'sweep={{"scenario.terrain.tile_m" = {list(TILES)}, seed = {args.seeds}}}',
+    tiles = load_experiment(path, [])[1]["sweep"]["scenario.terrain.tile_m"]  # the file's
+    common = [f'sweep={{"scenario.terrain.tile_m" = {tiles}, seed = {args.seeds}}}',
               f"compare={json.dumps(list(MODELS))}", "recording.enabled=false"]
     size = float(load_experiment(path, common)[0].scenario.terrain.size_m)
     runs = [Run.load(d) for d in run_experiments(
@@ -66,7 +66,7 @@ def main() -> None:
         strata = [tuple(square_fall_rate([t for t in trials
                                           if t["point"].get("scenario.terrain.tile_m") == tile],
                                          size) for trials in (base, variant))
-                  for tile in TILES]
+                  for tile in tiles]
         a, b = square_fall_rate(base, size), square_fall_rate(variant, size)
         print(f"{model:11} | {cells[0]:>38} | {cells[1]:>28} | {b.rate / a.rate:.2f}, "
               f"{stratified_rate_ratio_test(strata):.2g}")
