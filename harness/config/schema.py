@@ -257,6 +257,10 @@ class HumanoidConfig(Strict):
     # LIPM's e_dot = omega (1 - gain) e); 0 is off. Checked on flat ground and dev
     # terrain seeds (1005-1014), never on Table 2 trials.
     dcm_gain: NonNegativeFloat = 1.0
+    # The capture step (walking.robot.capture_step): in single support the swing
+    # foot lands outward, by at most half the sole's width, when the measured COM's
+    # DCM predicted to the touchdown is beyond the landing sole's centre.
+    capture_step: StrictBool = True
     # Where a landed footstep is, from the middle of its double support on:
     # "planned", where the command put the foot (walking.framework); "measured",
     # where the encoders' leg chain from the support foot puts its sole (leg

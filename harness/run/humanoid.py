@@ -60,6 +60,7 @@ from walking.planning.footsteps import start_point
 from walking.planning.gait import GaitPlan, side_index
 from walking.planning.support import distance_outside
 from walking.robot.balance import DcmFeedback
+from walking.robot.capture_step import CaptureStep
 from walking.robot.command import PoseTargets, WaistFeetCommand
 from walking.robot.foot_stabilizers import FootStabilizers
 from walking.robot.frames import Measurement, PlanFrame, yaw_of
@@ -177,6 +178,8 @@ class HumanoidRig:
                                      foot_stabilizer_settings(exp, setup, dt), adaptation)
         self._failures = failure_monitor(setup, dt)
         self._balance = DcmFeedback(plan.omega, p.dcm_gain, dt)
+        self._capture = (CaptureStep(plan.omega, 0.5 * plan.foot.width, dt)
+                         if p.capture_step else None)
         self._mpc_zmp = p.feedforward_zmp == "mpc"
         self._measured_footholds, self._measured_step = p.footholds == "measured", -1
         self._torques: np.ndarray | None = None
@@ -266,6 +269,8 @@ class HumanoidRig:
         wanted = (tel.predicted_outputs[:, 0, self._zmp_row] if self._mpc_zmp
                   else targets.zmp[j])
         wanted = wanted + self._balance.update(m.waist[:2], planned.waist[-1, :2])
+        if self._capture is not None:
+            targets = self._capture_step(t, m, targets, j)
         share, cops = targets.support_loads(j, wanted)
         targets = self._feet.adjust_targets(targets, share, loads, dt)
         roll, pitch = roll_pitch(m.waist_rotation)
@@ -285,6 +290,33 @@ class HumanoidRig:
                                     planned, solved[1][0][-1] if dynamic else None)
                          if ff is not None else None)
         return targets, q, exact, stiffness
+
+    def _capture_step(self, t: float, m: Measurement, targets: PoseTargets, j: int
+                      ) -> PoseTargets:
+        """The swing foot's targets moved by the capture step
+        (:mod:`walking.robot.capture_step`); at the touchdown the landed footstep
+        moves by the same shift (from the next period on: this one's targets are
+        moved here)."""
+        phase, capture = self.plan.phase_at(t), self._capture
+        if phase.state is WalkState.SINGLE_SUPPORT:
+            foot, f = side_index(phase.landing.side), phase.landing
+            end = phase.t_start + phase.duration
+            travel_end = phase.t_start + self.exp.gait.swing_travel_end * phase.duration
+            com = self.setup.geometry.com(m.masses[[0, 2]], m.waist, m.waist_yaw)
+            shift = capture.update(phase.step, foot, com, targets.zmp[j],
+                                   np.array([f.x, f.y]), f.yaw, end - t, travel_end - t)
+            if not shift.any():
+                return targets
+        elif (landed := capture.landed()) is not None:  # the first period after it
+            foot, shift = landed
+            if phase.state is WalkState.DOUBLE_SUPPORT and phase.step >= 0:
+                f = self.plan.footsteps[phase.step + 2]
+                self.framework.land_measured(t, np.array([f.x, f.y]) + shift)
+        else:
+            return targets
+        ankles = targets.ankles.copy()
+        ankles[:, foot, :2] += shift
+        return targets.moved(ankles)
 
     def _record(self, obs: HumanoidObservation, m: Measurement, tel: Telemetry,
                 targets: PoseTargets, q: np.ndarray, exact: bool, stiffness: np.ndarray

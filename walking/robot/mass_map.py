@@ -61,6 +61,16 @@ class BodyGeometry:
         foot yaws (..., 2): :meth:`ankles_of_soles` undone, for level feet."""
         return np.asarray(ankles, dtype=float)[..., :2] + rotate(yaws, self.sole_offsets)
 
+    def com(self, legs: np.ndarray, waist: np.ndarray, waist_yaw: float) -> np.ndarray:
+        """The whole robot's horizontal COM (2,) [m] from its legs' COMs (2, 2) [m]
+        (:meth:`MassMap.leg_masses`) and the waist origin (>=2,) [m] and heading
+        [rad] in the same frame: the three parts' mass-weighted mean, whichever
+        model is controlled."""
+        torso = np.asarray(waist, dtype=float)[:2] + rotate(waist_yaw, self.torso_com_offset)
+        total = float(self.leg_masses.sum()) + self.torso_mass
+        return (self.leg_masses @ np.asarray(legs, dtype=float)[:, :2]
+                + self.torso_mass * torso) / total
+
 
 @dataclass(frozen=True)
 class MassMap:

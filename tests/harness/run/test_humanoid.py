@@ -13,6 +13,7 @@ from harness.run import humanoid
 from harness.run.humanoid import HumanoidRig, PhasePolygons, _humanoid_metrics, _rms
 from harness.run.plant import gait_plan
 from harness.run.trial import run_trial
+from walking.robot.capture_step import CaptureStep
 
 ROOT = Path(__file__).resolve().parents[3]
 #: One step in place after a short stand and weight shift: 1.4 s simulated.
@@ -191,3 +192,31 @@ def test_a_blind_25_mm_step_down_is_walked_by_the_three_mass_framework(monkeypat
     m = run_trial(exp, tmp_path).metrics
     assert m["fell"] is False, m["fall_reason"]
     assert m["net_displacement_m"] > 0.8  # it walked down and on
+
+
+@pytest.mark.parametrize("model", ["lipm", "three_mass"])
+def test_the_capture_step_lands_the_foot_outward_after_a_sideways_push(model, monkeypatch,
+                                                                         tmp_path):
+    # a 100 ms push to the left as the right foot starts to carry the robot alone:
+    # the left foot, swinging, lands further left (walking.robot.capture_step),
+    # the same rule for every model; walking in place without the push, it lands
+    # where planned
+    landed = []
+    original = CaptureStep.landed
+    monkeypatch.setattr(CaptureStep, "landed",
+                        lambda self: landed.append(original(self)) or landed[-1])
+    steps = ["scenario.n_steps=6", "gait.start_s=0.1", "gait.initialize_s=0.4",
+             "scenario.settle_s=0.5", "recording.enabled=false", f"model={model}",
+             "plant.capture_step=true", "scenario.push.start_s=0.5"]
+    exp, _ = load_experiment(ROOT / "experiments/push_phases.toml", [
+        *steps, "scenario.push.direction=y",
+        "scenario.push.force_n=100", "scenario.push.stance=right"])
+    m = run_trial(exp, tmp_path / "pushed").metrics
+    assert m["fell"] is False, m["fall_reason"]
+    moved = [shift for foot, shift in filter(None, landed)]
+    assert landed and moved and max(s[1] for s in moved) > 0.005  # left (+y), over 5 mm
+    landed.clear()
+    exp, _ = load_experiment(ROOT / "experiments/push_phases.toml",
+                             [*steps, "scenario.push.force_n=0"])
+    assert run_trial(exp, tmp_path / "still").metrics["fell"] is False
+    assert landed and not any(landed)

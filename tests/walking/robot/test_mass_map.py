@@ -42,3 +42,12 @@ def test_leg_masses_turn_with_the_feet():
     hips = np.zeros((2, 3))
     legs = mm.leg_masses(ankles, hips, np.array([0.0, np.pi / 2]))
     np.testing.assert_allclose(legs, [[0.0345, 0.001], [0.001, 0.0345]], atol=1e-15)
+
+
+def test_the_com_is_the_three_parts_mass_weighted_mean_turned_with_the_waist():
+    g = geometry()
+    legs = np.array([[0.1, 0.08], [-0.1, -0.08]])
+    waist = np.array([0.02, 0.01, 0.48])
+    torso = waist[:2] + [0.0, 0.009]  # the torso's COM offset turned 90 degrees
+    expected = (6.42 * legs[0] + 6.42 * legs[1] + 18.62 * torso) / (2 * 6.42 + 18.62)
+    np.testing.assert_allclose(g.com(legs, waist, np.pi / 2), expected, atol=1e-15)
