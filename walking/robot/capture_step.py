@@ -31,9 +31,10 @@ COMs, :meth:`walking.robot.mass_map.BodyGeometry.com`), and ``p`` and ``f`` are 
 plan's: nothing depends on the model that is controlled, so the same rule serves
 every model. (The three-mass framework's MPC also decides its landings, inside
 the same box, from its estimate, :mod:`walking.control.landing`; the shift here
-adds to the landing it decided.) ``c_dot`` is the COM's change over the last two control periods of the
-single support (one, on its second period; none on its first, when the plan frame
-has just moved to the new support foot). Numpy only; arrays are per plane (x, y) [m].
+adds to the landing it decided.) ``c_dot`` is the COM's change over the last two
+control periods of the single support (one, on its second period; none on its
+first, when the plan frame has just moved to the new support foot). Numpy only;
+arrays are per plane (x, y) [m].
 """
 
 import math
