@@ -41,6 +41,8 @@ import math
 
 import numpy as np
 
+from walking.planar import rotate
+
 
 class CaptureStep:
     """The swing foot's outward shift each control period (see the module docstring).
@@ -97,13 +99,12 @@ class CaptureStep:
             return self.shift
         p = np.asarray(stance_zmp, dtype=float)
         xi_td = p + (xi - p) * math.exp(self.omega * max(t_left_s, 0.0))
-        c, s = math.cos(yaw), math.sin(yaw)
-        d = xi_td - np.asarray(landing, dtype=float)
-        across = -s * float(d[0]) + c * float(d[1])  # in the landing foot's frame
-        self.overshoot = across if foot == 0 else -across  # outward: +y left, -y right
+        outward = 1.0 if foot == 0 else -1.0  # +y of the left foot, -y of the right
+        # across the landing foot, in its own frame
+        across = float(rotate(-yaw, xi_td - np.asarray(landing, dtype=float))[1])
+        self.overshoot = outward * across
         out = min(max(self.overshoot, 0.0), self.half_width)
-        across = out if foot == 0 else -out
-        wanted = np.array([-s * across, c * across])
+        wanted = rotate(yaw, np.array([0.0, outward * out]))
         self.shift = self.shift + min(1.0, self.dt / travel_left_s) * (wanted - self.shift)
         return self.shift
 
