@@ -280,15 +280,20 @@ def _point(result: dict) -> str:
 
 
 def format_checks(checks: list[Check], all_rows: bool = False) -> str:
-    """A plain-text table of the checks: failures, and what was not compared and
-    why (every row with ``all_rows``); then the counts."""
+    """A plain-text table of the checks: failures, each result's under a line
+    naming its sweep point (the trial), and what was not compared and why (every
+    row with ``all_rows``); then the counts."""
     notes = [c for c in checks if not c.compared and c.tolerance != "ignored"]
     rows = [c for c in checks if all_rows or (c.compared and not c.ok)]
     lines = [f"{'experiment':<12} {'model':<10} {'metric':<34} "
              f"{'baseline':>14} {'run':>14}  tolerance"]
+    result = None
     for c in rows:
         if c in notes:
             continue
+        if c.point not in ("-", "{}") and (c.experiment, c.model, c.point) != result:
+            result = (c.experiment, c.model, c.point)  # which trial: its sweep point
+            lines.append(f"{c.experiment:<12} {c.model:<10} at {c.point}")
         lines.append(f"{c.experiment:<12} {c.model:<10} {c.metric:<34} {_show(c.baseline):>14} "
                      f"{_show(c.value):>14}  {c.tolerance}{'' if c.ok else '  REGRESSION'}")
     for c in notes:

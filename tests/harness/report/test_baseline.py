@@ -117,6 +117,21 @@ def test_a_coarser_searchs_first_failure_is_another_trial_not_a_regression():
     assert same["max_force_n_first_failure.distance_walked_m"]
 
 
+def test_a_regression_names_the_trial_it_is_in():
+    """Failing rows sit under a line naming their result's sweep point, once per
+    result, so a sweep's regression says which trial moved."""
+    from harness.report.baseline import Check, format_checks
+
+    point = '{"scenario.terrain.tile_m": 0.2, "seed": 3}'
+    checks = [Check("terrain", "lipm", point, "fell", False, True, "exact", False),
+              Check("terrain", "lipm", point, "succeeded", True, False, "exact", False),
+              Check("terrain", "lipm", '{"seed": 4}', "fell", False, False, "exact", True)]
+    lines = format_checks(checks).splitlines()
+    assert lines[1].split() == ["terrain", "lipm", "at", *point.split()]
+    assert [line.split()[2] for line in lines[2:4]] == ["fell", "succeeded"]
+    assert lines[4] == "3 metrics compared, 2 outside tolerance"  # seed 4 passed: no line
+
+
 def test_provenance_is_taken_before_the_baseline_files_are_written(suite_runs, tmp_path,
                                                                   monkeypatch):
     # git_dirty must describe the tree the runs came from, not the files the
