@@ -24,12 +24,20 @@ sideways from the landed sole's centre in the waist's heading frame, positive
 outward (to the left of a left foot): over the landings of the trials that did
 not fall, and at the last landing before the onset of the foot that carried an
 outward fall (``fall_direction`` the side of ``fall_foot``). The sole reaches 0.05
-m outward of its centre. Run from the repository root (a second or two; about a
-minute with ``--landings`` on the terrain run of Table 2):
+m outward of its centre.
+
+With ``--liftoffs`` it reads every trial of the run and bins, per model, each
+lift-off (double to single support) by how far the DCM still lags inside the new
+stance sole, towards the foot that lifts [m] (sideways in the waist's heading
+frame; negative: already outward of the stance sole), with the share of the
+lift-offs after which a fall's onset came within ``FOLLOW_S``. Run from the
+repository root (a second or two; about a minute with ``--landings`` or
+``--liftoffs`` on the terrain run of Table 2):
 
     python benchmarks/fall_trace.py runs/terrain/<run> [--model three_mass]
         [--foot right] [--direction right] [--index 0] [--before 1.3]
     python benchmarks/fall_trace.py runs/terrain/<run> --landings
+    python benchmarks/fall_trace.py runs/terrain/<run> --liftoffs
 """
 
 import argparse
@@ -44,10 +52,13 @@ from walking.robot.description import load_description
 from walking.robot.kinematics import kinematics
 from walking.robot.landing_compliance import sole_slopes
 from walking.robot.rotations import quat_to_matrix
+from walking.state_machine import WalkState
 
 ROOT = Path(__file__).resolve().parents[1]
 OMEGA = float(np.sqrt(9.81 / 0.5))  # [1/s], the DCM's pendulum
 SETTLE_ROWS = 5  # the DCM is read 0.1 s (5 cycles) after a touchdown
+FOLLOW_S = 1.5  # --liftoffs: a fall's onset this soon after a lift-off follows it [s]
+LAG_BINS_M = (-np.inf, 0.0, 0.04, 0.07, 0.10, 0.15, np.inf)  # --liftoffs' bins [m]
 
 
 def _floats(column) -> np.ndarray:
@@ -98,6 +109,50 @@ def landings(run: Run) -> None:
         print(f"{model:22} | {cells[0]:>47} | {cells[1]:>50}")
 
 
+def liftoff_lags(run: Run, trial: dict) -> list[tuple[float, float]]:
+    """Per lift-off of ``trial``: its time [s] and how far the DCM lags inside the
+    new stance sole, towards the lifting foot [m] (see the module docstring)."""
+    path = run.trial_file(trial["path"], "log.mcap")
+    r, c = read_log(path, "/robot"), read_log(path, "/control")
+    t, yaw = r.log_time_s.to_numpy(), r.waist_yaw_rad.to_numpy()
+    soles = np.stack(r.sole_positions.to_numpy())
+    dcm = (np.stack(r.true_com.to_numpy())[:, :2]
+           + np.stack(r.true_com_velocity.to_numpy())[:, :2] / OMEGA)
+    state, stance = c.state.to_numpy(), c.stance_side.to_numpy()
+    rows = np.searchsorted(t, c.log_time_s.to_numpy())
+    out = []
+    for k in np.flatnonzero((state[1:] == WalkState.SINGLE_SUPPORT)
+                            & (state[:-1] == WalkState.DOUBLE_SUPPORT)) + 1:
+        i, foot = rows[k], int(stance[k])
+        if i >= len(t):
+            continue
+        dx, dy = dcm[i] - soles[i, foot, :2]
+        sideways = -np.sin(yaw[i]) * dx + np.cos(yaw[i]) * dy  # left of the heading
+        out.append((float(t[i]), -sideways if foot == 0 else sideways))
+    return out
+
+
+def liftoffs(run: Run) -> None:
+    """The ``--liftoffs`` table (module docstring)."""
+    edges = LAG_BINS_M
+    inner = zip(edges[1:-2], edges[2:-1], strict=True)
+    labels = [f"< {edges[1]:+.2f} m", *(f"{lo:+.2f}..{hi:+.2f} m" for lo, hi in inner),
+              f"> {edges[-2]:+.2f} m"]
+    print(f"lift-offs by the DCM's lag inside the stance sole, and how many a fall's onset "
+          f"followed within {FOLLOW_S:g} s")
+    print(f"{'model':22} | " + " | ".join(f"{label:>14}" for label in labels))
+    for model in MODELS:
+        counts = np.zeros((2, len(edges) - 1), dtype=int)  # lift-offs, then a fall
+        for trial in all_trials(run, model):
+            onset = trial.get("fall_onset_s") if trial.get("fell") else None
+            for time, lag in liftoff_lags(run, trial):
+                b = int(np.searchsorted(edges, lag, side="right")) - 1
+                counts[0, b] += 1
+                counts[1, b] += onset is not None and 0.0 <= onset - time < FOLLOW_S
+        cells = [f"{f}/{n} ({100 * f / n:.0f} %)" if n else "-" for n, f in counts.T]
+        print(f"{model:22} | " + " | ".join(f"{cell:>14}" for cell in cells))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
@@ -108,10 +163,12 @@ def main() -> None:
     parser.add_argument("--before", type=float, default=1.3, help="seconds before the onset")
     parser.add_argument("--landings", action="store_true",
                         help="the DCM at every touchdown instead (module docstring)")
+    parser.add_argument("--liftoffs", action="store_true",
+                        help="the DCM's lag at every lift-off instead (module docstring)")
     args = parser.parse_args()
     run = Run.load(args.run)
-    if args.landings:
-        landings(run)
+    if args.landings or args.liftoffs:
+        (landings if args.landings else liftoffs)(run)
         return
     fallen = [t for t in all_trials(run, args.model) if t.get("fell")
               and t.get("fall_onset_s") is not None
