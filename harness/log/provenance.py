@@ -52,6 +52,31 @@ def code_fingerprint() -> dict[str, str]:
             **{f"version_{p}": _version(p) for p in PACKAGES}}
 
 
+def numpy_simd() -> str:
+    """NumPy's SIMD targets in this process: its baseline and the dispatched ones
+    this CPU has and the environment left on (as ``numpy.show_runtime`` lists them)."""
+    try:
+        from numpy._core._multiarray_umath import (
+            __cpu_baseline__,
+            __cpu_dispatch__,
+            __cpu_features__,
+        )
+    except ImportError:  # another NumPy layout
+        return "unknown"
+    return " ".join([*__cpu_baseline__, *(f for f in __cpu_dispatch__ if __cpu_features__.get(f))])
+
+
+def _cpu() -> str:
+    """The CPU's model name (Linux), else what ``platform`` says."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
 def provenance(seed: int) -> dict[str, str]:
     """Everything worth knowing about where and how a run was made (strings only)."""
     sha = (_git("rev-parse", "HEAD") or "unknown").strip()
@@ -65,7 +90,10 @@ def provenance(seed: int) -> dict[str, str]:
         "platform": platform.platform(),
         "machine": platform.machine(),
         "cpu_count": str(os.cpu_count()),
+        "cpu": _cpu(),
+        "numpy_simd": numpy_simd(),
         "command": " ".join(sys.argv),
         **{f"env_{k}": os.environ.get(k, "") for k in
-           ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OPENBLAS_CORETYPE", "MUJOCO_GL")},
+           ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OPENBLAS_CORETYPE", "MUJOCO_GL",
+            "NPY_DISABLE_CPU_FEATURES")},
     }

@@ -29,6 +29,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
+from harness import NUMPY_SIMD_ENV
+
 #: Environment that keeps each worker's numerical libraries on one thread.
 SINGLE_THREAD_ENV = {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
                                       "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS")}
@@ -133,7 +135,10 @@ def make_executor(kind: str = "local", jobs: int | None = None, address: str | N
         cluster = None
         if address is None:
             cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, env=SINGLE_THREAD_ENV)
+                                   dashboard_address=None, env={
+                                       **SINGLE_THREAD_ENV,
+                                       **{k: os.environ.get(k, v)  # the pin, or one's own
+                                          for k, v in NUMPY_SIMD_ENV.items()}})
         client = Client(address or cluster)
         try:
             yield (lambda: client.get_executor()), jobs

@@ -2,12 +2,15 @@
 is the repository; the code fingerprint follows walking's and harness's sources and
 walking's data files, and nothing else."""
 
+import os
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
+import harness
 from harness.log import provenance as prov
 
 REPO = Path(__file__).resolve().parents[3]
@@ -85,12 +88,12 @@ def test_provenance_records_strings_under_the_documented_keys():
     record = prov.provenance(7)
     assert all(isinstance(v, str) for v in record.values())
     expected = {"code_sha256", "git_sha", "git_dirty", "seed", "python", "platform",
-                "machine", "cpu_count", "command"}
+                "machine", "cpu_count", "cpu", "numpy_simd", "command"}
     assert expected <= set(record)
     assert {f"version_{p}" for p in prov.PACKAGES} <= set(record)
     assert {k for k in record if k.startswith("env_")} == {
         "env_OMP_NUM_THREADS", "env_OPENBLAS_NUM_THREADS", "env_OPENBLAS_CORETYPE",
-        "env_MUJOCO_GL"}
+        "env_MUJOCO_GL", "env_NPY_DISABLE_CPU_FEATURES"}
     assert record["seed"] == "7" and record["git_dirty"] in ("true", "false", "unknown")
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True,
@@ -103,3 +106,27 @@ def test_provenance_records_strings_under_the_documented_keys():
 def test_outside_a_git_checkout_the_git_state_is_unknown(tree):
     record = prov.provenance(0)
     assert record["git_sha"] == "unknown" and record["git_dirty"] == "unknown"
+
+
+def _fresh(code: str, **env: str) -> str:
+    """What ``code`` prints in a new interpreter with ``env`` (None values unset)."""
+    environ = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+    environ.update(env)
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, env=environ, cwd=REPO).stdout.strip()
+
+
+def test_importing_the_harness_pins_numpys_simd_kernels_below_avx512():
+    """Set before NumPy is imported, so NumPy dispatches no AVX-512 target (whatever
+    the CPU), and the provenance says which it uses."""
+    code = ("import harness, os; from harness.log.provenance import numpy_simd; "
+            "print(os.environ['NPY_DISABLE_CPU_FEATURES']); print(numpy_simd())")
+    pin, simd = _fresh(code).splitlines()
+    assert pin == harness.NUMPY_SIMD_ENV["NPY_DISABLE_CPU_FEATURES"]
+    assert simd != "unknown"
+    assert not {"X86_V4", "AVX512_ICL", "AVX512_SPR"} & set(simd.split())
+
+
+def test_a_numpy_simd_setting_of_ones_own_is_kept():
+    code = "import harness, os; print(repr(os.environ['NPY_DISABLE_CPU_FEATURES']))"
+    assert _fresh(code, NPY_DISABLE_CPU_FEATURES="") == "''"
