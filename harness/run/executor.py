@@ -29,7 +29,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
-from harness import NUMPY_SIMD_ENV
+from harness import KERNEL_ENV
 
 #: Environment that keeps each worker's numerical libraries on one thread.
 SINGLE_THREAD_ENV = {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
@@ -138,7 +138,7 @@ def make_executor(kind: str = "local", jobs: int | None = None, address: str | N
                                    dashboard_address=None, env={
                                        **SINGLE_THREAD_ENV,
                                        **{k: os.environ.get(k, v)  # the pin, or one's own
-                                          for k, v in NUMPY_SIMD_ENV.items()}})
+                                          for k, v in KERNEL_ENV.items()}})
         client = Client(address or cluster)
         try:
             yield (lambda: client.get_executor()), jobs

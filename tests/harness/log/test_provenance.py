@@ -109,8 +109,10 @@ def test_outside_a_git_checkout_the_git_state_is_unknown(tree):
 
 
 def _fresh(code: str, **env: str) -> str:
-    """What ``code`` prints in a new interpreter with ``env`` (None values unset)."""
-    environ = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+    """What ``code`` prints in a new interpreter with ``env`` (the pinned variables
+    unset unless given)."""
+    environ = {k: v for k, v in os.environ.items()
+               if k not in ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE")}
     environ.update(env)
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True, env=environ, cwd=REPO).stdout.strip()
@@ -122,11 +124,20 @@ def test_importing_the_harness_pins_numpys_simd_kernels_below_avx512():
     code = ("import harness, os; from harness.log.provenance import numpy_simd; "
             "print(os.environ['NPY_DISABLE_CPU_FEATURES']); print(numpy_simd())")
     pin, simd = _fresh(code).splitlines()
-    assert pin == harness.NUMPY_SIMD_ENV["NPY_DISABLE_CPU_FEATURES"]
+    assert pin == harness.KERNEL_ENV["NPY_DISABLE_CPU_FEATURES"]
     assert simd != "unknown"
     assert not {"X86_V4", "AVX512_ICL", "AVX512_SPR"} & set(simd.split())
 
 
-def test_a_numpy_simd_setting_of_ones_own_is_kept():
-    code = "import harness, os; print(repr(os.environ['NPY_DISABLE_CPU_FEATURES']))"
-    assert _fresh(code, NPY_DISABLE_CPU_FEATURES="") == "''"
+def test_importing_the_harness_pins_openblas_to_haswell_where_the_cpu_runs_it():
+    flags = next((line for line in Path("/proc/cpuinfo").read_text().splitlines()
+                  if line.startswith("flags")), "") if Path("/proc/cpuinfo").exists() else ""
+    expected = "Haswell" if {"avx2", "fma"} <= set(flags.split()) else "unset"
+    code = "import harness, os; print(os.environ.get('OPENBLAS_CORETYPE', 'unset'))"
+    assert _fresh(code) == expected
+
+
+def test_a_kernel_setting_of_ones_own_is_kept():
+    code = ("import harness, os; print(repr(os.environ['NPY_DISABLE_CPU_FEATURES']), "
+            "os.environ['OPENBLAS_CORETYPE'])")
+    assert _fresh(code, NPY_DISABLE_CPU_FEATURES="", OPENBLAS_CORETYPE="Zen") == "'' Zen"
