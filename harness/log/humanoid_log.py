@@ -170,6 +170,9 @@ class HumanoidLog(ControlLog):
         self._plan: GaitPlan | None = None
         self._bodies: list[str] = []
         self._waist = 0
+        # the live scene's feet cubes and support polygon line, kept while the
+        # phase's feet and polygon are the same: (key, cubes, lines)
+        self._phase_shapes: tuple | None = None
 
     def start(self, exp: Experiment, model: mujoco.MjModel, xml: str, summary: dict,
               setup: dict, plan: GaitPlan, waist: str, terrain: TileField | None) -> None:
@@ -245,6 +248,13 @@ class HumanoidLog(ControlLog):
                                              data.xquat[1:]), "foxglove.FrameTransforms")
         phase = plan.phase_at(t)
         feet = {(f.x, f.y, f.yaw): f for f in (phase.stance, phase.other, phase.landing)}
+        key = (tuple(feet), support.tobytes())  # the feet and polygon change per phase
+        if self._phase_shapes is None or self._phase_shapes[0] != key:
+            self._phase_shapes = (key, [_foot_cube(f, plan.foot, LIVE_FOOT_COLOR)
+                                        for f in feet.values()],
+                                  [fg.line_loop([(*p, 0.008) for p in support],
+                                                POLYGON_COLOR, 0.005)])
+        _, cubes, lines = self._phase_shapes
         arrows = []
         force = np.asarray(push_force, dtype=float)
         if np.any(force):
@@ -253,9 +263,6 @@ class HumanoidLog(ControlLog):
         spheres = [fg.sphere(data.subtree_com[self._waist], 0.04, COM_COLOR)]
         if np.all(np.isfinite(zmp_world)):  # no ZMP before a foot is loaded
             spheres.append(fg.sphere((*zmp_world, 0.0), 0.03, ZMP_COLOR))
-        entity = fg.scene_entity(
-            t, "world", "live",
-            cubes=[_foot_cube(f, plan.foot, LIVE_FOOT_COLOR) for f in feet.values()],
-            lines=[fg.line_loop([(*p, 0.008) for p in support], POLYGON_COLOR, 0.005)],
-            spheres=spheres, arrows=arrows)
+        entity = fg.scene_entity(t, "world", "live", cubes=cubes, lines=lines,
+                                 spheres=spheres, arrows=arrows)
         rec.log("/scene", t, fg.scene_update([entity]), "foxglove.SceneUpdate")
