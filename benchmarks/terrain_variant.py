@@ -10,7 +10,8 @@ it. Trials are kept under ``--out`` (the run store), so a second variant reuses 
 defaults' trials. Run from the repository root (about two minutes per 20 seeds
 and condition on two cores):
 
-    python benchmarks/terrain_variant.py [--seeds 1005-1044] KEY=VALUE [KEY=VALUE ...]
+    python benchmarks/terrain_variant.py [--seeds 1005-1044] [--models lipm,three_mass]
+        KEY=VALUE [KEY=VALUE ...]
 
 e.g. ``plant.landing_compliance_settings.hold_s=0.16``.
 """
@@ -40,22 +41,25 @@ def seeds(text: str) -> list[int]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=seeds, default=seeds("1005-1044"))
+    parser.add_argument("--models", default=",".join(MODELS),
+                        help=f"comma-separated (default {','.join(MODELS)})")
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "terrain_variant")
     parser.add_argument("overrides", nargs="+", help="--set overrides of terrain.toml")
     args = parser.parse_args()
+    models = args.models.split(",")
     path = ROOT / "experiments" / "terrain.toml"
     tiles = load_experiment(path, [])[1]["sweep"]["scenario.terrain.tile_m"]  # the file's
     common = [f'sweep={{"scenario.terrain.tile_m" = {tiles}, seed = {args.seeds}}}',
-              f"compare={json.dumps(list(MODELS))}", "recording.enabled=false"]
+              f"compare={json.dumps(models)}", "recording.enabled=false"]
     size = float(load_experiment(path, common)[0].scenario.terrain.size_m)
     runs = [Run.load(d) for d in run_experiments(
         [(*load_experiment(path, common + extra), path.read_text())
          for extra in ([], args.overrides)], args.out)]
     print(f"terrain.toml, seeds {args.seeds[0]}-{args.seeds[-1]} ({len(args.seeds)}), "
           f"{' '.join(args.overrides)} against the defaults")
-    print(f"{'model':11} | {'defaults: falls / m, hazard, crossed':>38} | "
+    print(f"{'model':21} | {'defaults: falls / m, hazard, crossed':>38} | "
           f"{'variant':>28} | ratio, p (stratified by tile size)")
-    for model in MODELS:
+    for model in models:
         base, variant = ([t for t in all_trials(run, model) if "distance_before_fall_m" in t]
                          for run in runs)
         cells = []
@@ -68,7 +72,7 @@ def main() -> None:
                                          size) for trials in (base, variant))
                   for tile in tiles]
         a, b = square_fall_rate(base, size), square_fall_rate(variant, size)
-        print(f"{model:11} | {cells[0]:>38} | {cells[1]:>28} | {b.rate / a.rate:.2f}, "
+        print(f"{model:21} | {cells[0]:>38} | {cells[1]:>28} | {b.rate / a.rate:.2f}, "
               f"{stratified_rate_ratio_test(strata):.2g}")
 
 
