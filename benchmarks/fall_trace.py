@@ -68,6 +68,20 @@ def _floats(column) -> np.ndarray:
     return np.array([clean(list(row)) for row in column], dtype=float)
 
 
+def _dcm(r) -> np.ndarray:
+    """The true COM's DCM on the ground (N, 2) [m] of a /robot table."""
+    return (np.stack(r.true_com.to_numpy())[:, :2]
+            + np.stack(r.true_com_velocity.to_numpy())[:, :2] / OMEGA)
+
+
+def _outward(dcm: np.ndarray, soles: np.ndarray, yaw: np.ndarray, i: int, foot: int) -> float:
+    """How far the DCM of row ``i`` lies outward of ``foot``'s sole (0 left, 1 right)
+    [m], sideways in the waist's heading frame (to the left of a left foot)."""
+    dx, dy = dcm[i] - soles[i, foot, :2]
+    sideways = -np.sin(yaw[i]) * dx + np.cos(yaw[i]) * dy  # left of the heading
+    return sideways if foot == 0 else -sideways
+
+
 def landing_offsets(run: Run, trial: dict) -> list[tuple[int, bool, float]]:
     """Per touchdown of ``trial`` before its fall's onset (or its end): the foot
     (0 left, 1 right), whether it is that foot's last touchdown before the onset,
@@ -75,8 +89,7 @@ def landing_offsets(run: Run, trial: dict) -> list[tuple[int, bool, float]]:
     r = read_log(run.trial_file(trial["path"], "log.mcap"), "/robot")
     t, yaw = r.log_time_s.to_numpy(), r.waist_yaw_rad.to_numpy()
     soles, mode = np.stack(r.sole_positions.to_numpy()), np.stack(r.landing_mode.to_numpy())
-    dcm = (np.stack(r.true_com.to_numpy())[:, :2]
-           + np.stack(r.true_com_velocity.to_numpy())[:, :2] / OMEGA)
+    dcm = _dcm(r)
     end = trial["fall_onset_s"] if trial.get("fell") else t[-1]
     out = []
     for foot in (0, 1):
@@ -84,10 +97,8 @@ def landing_offsets(run: Run, trial: dict) -> list[tuple[int, bool, float]]:
                                                 & (mode[:-1, foot] != 2)) + 1
                       if i + SETTLE_ROWS < len(t) and t[i + SETTLE_ROWS] <= end]
         for n, i in enumerate(touchdowns):
-            j = i + SETTLE_ROWS
-            dx, dy = dcm[j] - soles[j, foot, :2]
-            sideways = -np.sin(yaw[j]) * dx + np.cos(yaw[j]) * dy  # left of the heading
-            out.append((foot, n == len(touchdowns) - 1, sideways if foot == 0 else -sideways))
+            out.append((foot, n == len(touchdowns) - 1,
+                        _outward(dcm, soles, yaw, i + SETTLE_ROWS, foot)))
     return out
 
 
@@ -115,20 +126,15 @@ def liftoff_lags(run: Run, trial: dict) -> list[tuple[float, float]]:
     path = run.trial_file(trial["path"], "log.mcap")
     r, c = read_log(path, "/robot"), read_log(path, "/control")
     t, yaw = r.log_time_s.to_numpy(), r.waist_yaw_rad.to_numpy()
-    soles = np.stack(r.sole_positions.to_numpy())
-    dcm = (np.stack(r.true_com.to_numpy())[:, :2]
-           + np.stack(r.true_com_velocity.to_numpy())[:, :2] / OMEGA)
+    soles, dcm = np.stack(r.sole_positions.to_numpy()), _dcm(r)
     state, stance = c.state.to_numpy(), c.stance_side.to_numpy()
     rows = np.searchsorted(t, c.log_time_s.to_numpy())
     out = []
     for k in np.flatnonzero((state[1:] == WalkState.SINGLE_SUPPORT)
                             & (state[:-1] == WalkState.DOUBLE_SUPPORT)) + 1:
         i, foot = rows[k], int(stance[k])
-        if i >= len(t):
-            continue
-        dx, dy = dcm[i] - soles[i, foot, :2]
-        sideways = -np.sin(yaw[i]) * dx + np.cos(yaw[i]) * dy  # left of the heading
-        out.append((float(t[i]), -sideways if foot == 0 else sideways))
+        if i < len(t):  # inside the stance sole: the negative of outward
+            out.append((float(t[i]), -_outward(dcm, soles, yaw, i, foot)))
     return out
 
 

@@ -17,16 +17,22 @@ import os
 from pathlib import Path
 
 
-def _has_avx2_fma() -> bool:
-    """Whether the CPU (Linux's ``/proc/cpuinfo``) has AVX2 and FMA."""
+def cpuinfo(field: str) -> str | None:
+    """The first ``field`` of Linux's ``/proc/cpuinfo`` ("flags", "model name"), or
+    None where there is none."""
     try:
         with Path("/proc/cpuinfo").open() as f:
             for line in f:
-                if line.startswith("flags"):
-                    return {"avx2", "fma"} <= set(line.split(":", 1)[1].split())
+                if line.startswith(field):
+                    return line.split(":", 1)[1].strip()
     except OSError:
         pass
-    return False
+    return None
+
+
+def _has_avx2_fma() -> bool:
+    """Whether the CPU has AVX2 and FMA."""
+    return {"avx2", "fma"} <= set((cpuinfo("flags") or "").split())
 
 
 #: The environment the harness sets unless already set: NumPy's dispatched targets

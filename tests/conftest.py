@@ -1,5 +1,5 @@
 """Test-session settings: headless rendering before anything imports MuJoCo, and
-NumPy's SIMD kernels pinned (``harness``) before anything imports NumPy."""
+NumPy's and OpenBLAS's kernels pinned (``harness``) before anything imports NumPy."""
 
 import os
 
@@ -7,4 +7,4 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-import harness  # noqa: E402, F401  (sets NPY_DISABLE_CPU_FEATURES: in-process trials as the CLI's)
+import harness  # noqa: E402, F401  (the kernel pin: in-process trials as the CLI's)

@@ -9,6 +9,8 @@ import sys
 from functools import cache
 from pathlib import Path
 
+from harness import cpuinfo
+
 PACKAGES = ("tmh", "numpy", "scipy", "qpsolvers", "daqp", "clarabel", "mujoco", "pydantic",
             "typer", "mcap", "pandas", "matplotlib")
 ROOT = Path(__file__).resolve().parents[2]
@@ -68,13 +70,7 @@ def numpy_simd() -> str:
 
 def _cpu() -> str:
     """The CPU's model name (Linux), else what ``platform`` says."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+    return cpuinfo("model name") or platform.processor() or "unknown"
 
 
 def provenance(seed: int) -> dict[str, str]:
