@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import orjson
 
 Vector = Sequence[float]  #: (x, y, z); a NumPy array works too
 Color = Sequence[float]  #: (r, g, b) or (r, g, b, a), each in 0..1
@@ -103,21 +104,39 @@ def frame_transforms(t_s: float, transforms: Iterable[Transform]) -> dict:
     }
 
 
-def body_transforms(t_s: float, parent: str, children: Sequence[str], positions: np.ndarray,
-                    quats_wxyz: np.ndarray) -> dict:
-    """A ``foxglove.FrameTransforms`` placing each child in ``parent`` from arrays:
-    positions (n, 3) [m] and quaternions (n, 4) in MuJoCo's order (w, x, y, z).
+class BodyTransforms:
+    """The JSON bytes of a ``foxglove.FrameTransforms`` placing a fixed list of
+    bodies in one parent, built from whole arrays at once (it runs every visual
+    frame, for every body of the robot).
 
-    The same message as :func:`frame_transforms`, built from whole arrays at once
-    (it runs every visual frame, for every body).
+    The bytes are those of ``frame_transforms`` encoded as the recorder encodes
+    (``harness.log.recorder.encode``), byte for byte, at a fraction of the cost:
+    the message's fixed text is laid out once per body, and each frame fills in its
+    timestamp and the numbers, all formatted by one ``orjson`` call.
     """
-    stamp = timestamp(t_s)
-    return {"transforms": [
-        {"timestamp": stamp, "parent_frame_id": parent, "child_frame_id": child,
-         "translation": {"x": p[0], "y": p[1], "z": p[2]},
-         "rotation": {"x": q[1], "y": q[2], "z": q[3], "w": q[0]}}
-        for child, p, q in zip(children, np.asarray(positions, dtype=float).tolist(),
-                               np.asarray(quats_wxyz, dtype=float).tolist(), strict=True)]}
+
+    def __init__(self, parent: str, children: Sequence[str]):
+        """The template for ``children`` (n names) placed in ``parent``."""
+        def one(child: str) -> bytes:
+            names = orjson.dumps({"parent_frame_id": parent, "child_frame_id": child})
+            return (b'{"timestamp":%b,' + names[1:-1].replace(b"%", b"%%")
+                    + b',"translation":{"x":%b,"y":%b,"z":%b},'
+                    b'"rotation":{"x":%b,"y":%b,"z":%b,"w":%b}}')
+        self._template = b'{"transforms":[' + b",".join(one(c) for c in children) + b"]}"
+        self._n = len(children)
+
+    def __call__(self, t_s: float, positions: np.ndarray, quats_wxyz: np.ndarray) -> bytes:
+        """The message at ``t_s`` [s]: positions (n, 3) [m] and quaternions (n, 4)
+        in MuJoCo's order (w, x, y, z)."""
+        n = self._n
+        numbers = np.empty((n, 7))
+        numbers[:, :3], numbers[:, 3:6], numbers[:, 6] = (
+            positions, quats_wxyz[:, 1:], quats_wxyz[:, 0])
+        texts = orjson.dumps(numbers.ravel(), option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].split(b",")
+        values = [orjson.dumps(timestamp(t_s))] * (8 * n)  # each body's stamp, then its numbers
+        for k in range(7):
+            values[k + 1::8] = texts[k::7]
+        return self._template % tuple(values)
 
 
 def deletion(t_s: float, id: str | None = None) -> dict:

@@ -168,7 +168,7 @@ class HumanoidLog(ControlLog):
         super().__init__(exp, path)
         self._next_visual = 0.0
         self._plan: GaitPlan | None = None
-        self._bodies: list[str] = []
+        self._transforms: fg.BodyTransforms | None = None
         self._waist = 0
         # the live scene's feet cubes and support polygon line, kept while the
         # phase's feet and polygon are the same: (key, cubes, lines)
@@ -198,7 +198,8 @@ class HumanoidLog(ControlLog):
         rec.log("/robot/setup", 0.0, setup)
         if self._visual:
             self._plan = plan
-            self._bodies = [model.body(b).name for b in range(1, model.nbody)]
+            self._transforms = fg.BodyTransforms(
+                "world", [model.body(b).name for b in range(1, model.nbody)])
             self._waist = model.body(waist).id
             feet = [_foot_cube(f, plan.foot, FOOT_COLOR) for f in plan.footsteps]
             rec.log("/scene", 0.0, fg.scene_update(
@@ -244,8 +245,8 @@ class HumanoidLog(ControlLog):
             return
         self._next_visual = t + 1.0 / VISUAL_RATE_HZ
         rec, plan = self._recorder, self._plan
-        rec.log("/tf", t, fg.body_transforms(t, "world", self._bodies, data.xpos[1:],
-                                             data.xquat[1:]), "foxglove.FrameTransforms")
+        rec.log("/tf", t, self._transforms(t, data.xpos[1:], data.xquat[1:]),
+                "foxglove.FrameTransforms")
         phase = plan.phase_at(t)
         feet = {(f.x, f.y, f.yaw): f for f in (phase.stance, phase.other, phase.landing)}
         key = (tuple(feet), support.tobytes())  # the feet and polygon change per phase

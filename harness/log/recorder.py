@@ -174,9 +174,11 @@ class McapRecorder:
             self._writer.flush()
             self._last_flush = time_s
 
-    def log(self, topic: str, time_s: float, message: dict, schema_name: str | None = None) -> None:
-        """Record a message at simulated time ``time_s`` [s] on ``topic``."""
-        data = encode(message)
+    def log(self, topic: str, time_s: float, message: dict | bytes,
+            schema_name: str | None = None) -> None:
+        """Record a message at simulated time ``time_s`` [s] on ``topic``: a dict, or
+        the bytes :func:`encode` makes of one (a message built as bytes directly)."""
+        data = message if isinstance(message, bytes) else encode(message)
         if topic not in self._channels:
             name = schema_name or "tmh." + topic.strip("/").replace("/", ".")
             schema = FOXGLOVE_SCHEMAS.get(name) or {"title": name, **schema_of(json.loads(data))}

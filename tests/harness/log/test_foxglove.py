@@ -9,7 +9,7 @@ import pytest
 
 from harness.log import foxglove as fg
 from harness.log.reader import LogReader
-from harness.log.recorder import McapRecorder
+from harness.log.recorder import McapRecorder, encode
 
 GREY, RED = (0.5, 0.5, 0.5), (1.0, 0.0, 0.0, 0.8)
 
@@ -91,6 +91,28 @@ def test_builders_validate():
 def test_builders_survive_a_json_round_trip():
     message = fg.scene_update([_entity()])
     assert json.loads(json.dumps(message)) == message
+
+
+def test_body_transforms_are_frame_transforms_byte_for_byte():
+    rng = np.random.default_rng(0)
+    names = ["pelvis", "l_foot", 'odd "%s" name', "r_foot"]
+    positions = rng.normal(size=(4, 3))
+    positions[1, 2] = -0.0
+    quats = rng.normal(size=(4, 4))
+    quats /= np.linalg.norm(quats, axis=1, keepdims=True)
+    encoder = fg.BodyTransforms("world", names)
+
+    def expected(t, positions):
+        return encode(fg.frame_transforms(t, [
+            ("world", n, p, (*q[1:], q[0]))
+            for n, p, q in zip(names, positions, quats, strict=True)]))
+
+    for t in (0.0, 1.25, 7.000000001):
+        data = encoder(t, positions, quats)
+        assert data == expected(t, positions)
+        fg.validate("foxglove.FrameTransforms", json.loads(data))
+    strided = np.vstack([positions, positions])[::2]  # a view, as MuJoCo's data.xpos[1:] is
+    assert encoder(0.5, strided, quats) == expected(0.5, strided)
 
 
 def test_entity_fields():
