@@ -6,7 +6,12 @@ written on exit however the trial ends (:class:`~harness.log.recorder.McapRecord
 The MPC's horizon (:data:`HORIZON`: references, ZMP bounds and predictions over
 the whole preview, most of ``/control``'s bytes) is written in single precision:
 seven significant digits, under a micrometre on a metre. Everything else is
-written in double precision.
+written in double precision. The references and predicted outputs, (2, N_p, p) in
+:class:`~walking.framework.Telemetry`, are written per plane and output,
+(2, p, N_p): ``references[plane][output]`` is one output's reference over the
+horizon (``output`` indexes the model's ``output_names``). One list of N_p numbers
+per output encodes faster than N_p lists of p numbers (twice as fast for the
+LIPM's one output).
 """
 
 from pathlib import Path
@@ -77,5 +82,8 @@ class ControlLog:
         message = {name: getattr(tel, name) for name in tel.__dataclass_fields__}
         for name in HORIZON:
             if name in message:
-                message[name] = np.ascontiguousarray(message[name], dtype=np.float32)
+                value = message[name]
+                if value.ndim == 3:  # (plane, step, output) -> (plane, output, step)
+                    value = value.swapaxes(1, 2)
+                message[name] = np.ascontiguousarray(value, dtype=np.float32)
         rec.log("/control", tel.time, message)
