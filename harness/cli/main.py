@@ -330,6 +330,8 @@ def bench(
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     seconds: Annotated[float, typer.Option(
         min=0.5, help="humanoid: about how long a walk to time [simulated s].")] = 10.0,
+    repeats: Annotated[int, typer.Option(
+        min=1, help="recording: pairs of trials (off, on) to time.")] = 5,
 ) -> None:
     """Benchmarks; they print ratios and per-cycle costs (tests never assert timings)."""
     from harness.run.bench import bench_humanoid, bench_mpc, bench_recording
@@ -347,7 +349,7 @@ def bench(
     if what == "mpc":
         result = bench_mpc(exp, solvers or None, out=out)
     elif what == "recording":
-        result = bench_recording(exp, out=out)
+        result = bench_recording(exp, out=out, repeats=repeats)
     else:
         try:
             result = bench_humanoid(exp, out=out, seconds=seconds)

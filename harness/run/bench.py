@@ -175,20 +175,30 @@ def _timed_trial(exp: Experiment, directory: Path) -> tuple[dict, CycleClock, fl
     return metrics, clock, time.process_time() - cpu, time.perf_counter() - wall
 
 
-def bench_recording(exp: Experiment, out: TextIO, repeats: int = 3) -> dict:
-    """CPU time of one trial with recording on and off; prints the recording share."""
-    cpu: dict[bool, list[float]] = {True: [], False: []}
+def bench_recording(exp: Experiment, out: TextIO, repeats: int = 5) -> dict:
+    """CPU time of one trial with recording off and on, ``repeats`` pairs run back to
+    back; prints the recording share, the median of the pairs' shares.
+
+    A share from each pair (its two runs seconds apart) is steadier than one from
+    each arm's median: a shared host's speed moves by tens of percent within an
+    hour, and both runs of a pair see the same speed.
+    """
+    pairs: list[tuple[float, float]] = []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(repeats):
-            for enabled in (False, True):
-                trial = exp.model_copy(update={"recording": exp.recording.model_copy(
-                    update={"enabled": enabled})})
-                cpu[enabled].append(_timed_trial(trial, Path(tmp) / f"{enabled}-{k}")[2])
-    on, off = float(np.median(cpu[True])), float(np.median(cpu[False]))
-    share = (on - off) / on
-    out.write(f"trial {exp.name} ({exp.model}), median of {repeats}, CPU time: recording off "
-              f"{off:.3f} s, on {on:.3f} s; recording is {100 * share:.1f} % of the trial\n")
-    return {"cpu_off_s": off, "cpu_on_s": on, "recording_share": share}
+            off, on = (_timed_trial(exp.model_copy(update={"recording": exp.recording.model_copy(
+                update={"enabled": enabled})}), Path(tmp) / f"{enabled}-{k}")[2]
+                for enabled in (False, True))
+            pairs.append((off, on))
+    shares = [(on - off) / on for off, on in pairs]
+    share = float(np.median(shares))
+    off, on = (float(np.median(arm)) for arm in zip(*pairs, strict=True))
+    out.write(f"trial {exp.name} ({exp.model}), {repeats} pairs, CPU time (medians): "
+              f"recording off {off:.3f} s, on {on:.3f} s; recording is {100 * share:.1f} % "
+              f"of the trial (median of the pairs; they range "
+              f"{100 * min(shares):.1f}-{100 * max(shares):.1f} %)\n")
+    return {"cpu_off_s": off, "cpu_on_s": on, "recording_share": share,
+            "recording_shares": shares}
 
 
 def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
