@@ -73,14 +73,23 @@ def _cpu() -> str:
     return cpuinfo("model name") or platform.processor() or "unknown"
 
 
-def provenance(seed: int) -> dict[str, str]:
-    """Everything worth knowing about where and how a run was made (strings only)."""
+@cache
+def _git_state(root: Path) -> dict[str, str]:
+    """The checkout's commit and whether its tree differs from it, read once per
+    process and checkout, as :func:`code_fingerprint` reads the code: what a
+    process runs is the code it imported, and the two ``git`` processes take about
+    9 ms (2 of them this process's CPU), which every recorded trial paid before."""
     sha = (_git("rev-parse", "HEAD") or "unknown").strip()
     status = _git("status", "--porcelain")
+    return {"git_sha": sha,
+            "git_dirty": "unknown" if status is None else str(bool(status.strip())).lower()}
+
+
+def provenance(seed: int) -> dict[str, str]:
+    """Everything worth knowing about where and how a run was made (strings only)."""
     return {
         **code_fingerprint(),
-        "git_sha": sha,
-        "git_dirty": "unknown" if status is None else str(bool(status.strip())).lower(),
+        **_git_state(ROOT),
         "seed": str(seed),
         "python": sys.version.split()[0],
         "platform": platform.platform(),

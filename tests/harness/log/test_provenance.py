@@ -141,3 +141,17 @@ def test_a_kernel_setting_of_ones_own_is_kept():
     code = ("import harness, os; print(repr(os.environ['NPY_DISABLE_CPU_FEATURES']), "
             "os.environ['OPENBLAS_CORETYPE'])")
     assert _fresh(code, NPY_DISABLE_CPU_FEATURES="", OPENBLAS_CORETYPE="Zen") == "'' Zen"
+
+
+def test_the_git_state_is_read_once_per_process_and_checkout(monkeypatch, tmp_path):
+    calls = []
+    monkeypatch.setattr(prov, "_git", lambda *args: calls.append(args) or "abc\n")
+    prov._git_state.cache_clear()
+    try:
+        first, second = prov.provenance(1), prov.provenance(2)
+        assert first["git_sha"] == second["git_sha"] == "abc" and len(calls) == 2
+        monkeypatch.setattr(prov, "ROOT", tmp_path)  # another checkout: read again
+        prov.provenance(3)
+        assert len(calls) == 4
+    finally:
+        prov._git_state.cache_clear()
