@@ -98,6 +98,7 @@ def test_body_transforms_are_frame_transforms_byte_for_byte():
     names = ["pelvis", "l_foot", 'odd "%s" name', "r_foot"]
     positions = rng.normal(size=(4, 3))
     positions[1, 2] = -0.0
+    positions[3, 0] = np.nan  # a blown-up simulation: null, as the dict path writes
     quats = rng.normal(size=(4, 4))
     quats /= np.linalg.norm(quats, axis=1, keepdims=True)
     encoder = fg.BodyTransforms("world", names)
@@ -108,9 +109,9 @@ def test_body_transforms_are_frame_transforms_byte_for_byte():
             for n, p, q in zip(names, positions, quats, strict=True)]))
 
     for t in (0.0, 1.25, 7.000000001):
-        data = encoder(t, positions, quats)
-        assert data == expected(t, positions)
-        fg.validate("foxglove.FrameTransforms", json.loads(data))
+        assert encoder(t, positions, quats) == expected(t, positions)
+    finite = np.nan_to_num(positions)
+    fg.validate("foxglove.FrameTransforms", json.loads(encoder(0.5, finite, quats)))
     strided = np.vstack([positions, positions])[::2]  # a view, as MuJoCo's data.xpos[1:] is
     assert encoder(0.5, strided, quats) == expected(0.5, strided)
 
