@@ -27,7 +27,7 @@ from harness.config.schedule import trial_end
 from harness.config.schema import MODELS, Experiment
 from harness.run.controller import build_controller, framework_settings
 from harness.run.plant import gait_plan, plant_binding, plant_model
-from harness.run.timing import CycleClock
+from harness.run.timing import RECORDING, VISUALS, CycleClock
 from harness.run.trial import run_trial
 from walking.control.mpc import PlaneReferences, WalkingMpc
 from walking.control.qp import QPSOLVERS_PREFIX, available_solvers
@@ -157,6 +157,10 @@ def bench_mpc(
     return rows
 
 
+#: The parts of a cycle that recording takes (:mod:`harness.run.timing`).
+RECORDING_PARTS = (RECORDING, VISUALS)
+
+
 def _write_row(out: TextIO, row: dict, floor_ms: float) -> None:
     if row["median_ms"] is None:
         out.write(f"{row['model']:<11} {row['solver']:<16} {row['agreement']}\n")
@@ -177,28 +181,42 @@ def _timed_trial(exp: Experiment, directory: Path) -> tuple[dict, CycleClock, fl
 
 def bench_recording(exp: Experiment, out: TextIO, repeats: int = 5) -> dict:
     """CPU time of one trial with recording off and on, ``repeats`` pairs run back to
-    back; prints the recording share, the median of the pairs' shares.
+    back; prints the recording share, the median of the pairs' shares, and the
+    share the control loop's clock gives.
 
     A share from each pair (its two runs seconds apart) is steadier than one from
     each arm's median: a shared host's speed moves by tens of percent within an
-    hour, and both runs of a pair see the same speed.
+    hour, and both runs of a pair see the same speed. Steadier still is the loop's
+    own split (:class:`CycleClock`, the parts ``tmh bench humanoid`` prints) of
+    the runs with recording on, cycle by cycle; it leaves out what recording costs
+    outside the loop (opening the log, the static scene, the footer).
     """
+    def recording(enabled: bool) -> Experiment:
+        return exp.model_copy(update={"recording": exp.recording.model_copy(
+            update={"enabled": enabled})})
+
     pairs: list[tuple[float, float]] = []
+    loop: list[float] = []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(repeats):
-            off, on = (_timed_trial(exp.model_copy(update={"recording": exp.recording.model_copy(
-                update={"enabled": enabled})}), Path(tmp) / f"{enabled}-{k}")[2]
+            (_, _, off, _), (_, clock, on, _) = (
+                _timed_trial(recording(enabled), Path(tmp) / f"{enabled}-{k}")
                 for enabled in (False, True))
             pairs.append((off, on))
+            recorded = sum(clock.cpu[part] for part in RECORDING_PARTS)
+            loop.append(recorded / max(sum(clock.cpu.values()), 1e-12))
     shares = [(on - off) / on for off, on in pairs]
     share = float(np.median(shares))
     off, on = (float(np.median(arm)) for arm in zip(*pairs, strict=True))
     out.write(f"trial {exp.name} ({exp.model}), {repeats} pairs, CPU time (medians): "
               f"recording off {off:.3f} s, on {on:.3f} s; recording is {100 * share:.1f} % "
               f"of the trial (median of the pairs; they range "
-              f"{100 * min(shares):.1f}-{100 * max(shares):.1f} %)\n")
+              f"{100 * min(shares):.1f}-{100 * max(shares):.1f} %), "
+              f"{100 * float(np.median(loop)):.1f} % of the control loop by its clock "
+              f"(range {100 * min(loop):.1f}-{100 * max(loop):.1f} %)\n")
     return {"cpu_off_s": off, "cpu_on_s": on, "recording_share": share,
-            "recording_shares": shares}
+            "recording_shares": shares, "loop_recording_share": float(np.median(loop)),
+            "loop_recording_shares": loop}
 
 
 def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:

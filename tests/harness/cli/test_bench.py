@@ -32,13 +32,17 @@ def test_bench_rejects_an_unknown_benchmark_and_a_model_plant_walk_for_humanoid(
 
 def test_bench_recording_json_pairs_the_runs(monkeypatch):
     from harness.run import bench
+    from harness.run.timing import RECORDING, VISUALS, CycleClock
 
     times = iter([1.0, 1.1, 2.0, 2.4, 1.0, 1.05])  # off, on per pair (a host slowing down)
+    clock = CycleClock()
+    clock.cpu.update({RECORDING: 0.06, VISUALS: 0.03, "physics": 0.91})
     monkeypatch.setattr(bench, "_timed_trial",
-                        lambda exp, directory: (None, None, next(times), 0.0))
+                        lambda exp, directory: (None, clock, next(times), 0.0))
     result = CliRunner().invoke(app, ["bench", "recording", "--json", "--repeats", "3"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     assert data["recording_shares"] == pytest.approx([0.1 / 1.1, 0.4 / 2.4, 0.05 / 1.05])
     assert data["recording_share"] == pytest.approx(0.1 / 1.1)  # the median pair's
     assert data["cpu_off_s"] == 1.0 and data["cpu_on_s"] == 1.1
+    assert data["loop_recording_share"] == pytest.approx(0.09)
