@@ -5,7 +5,7 @@ Runs terrain.toml on development seeds (not the file's 0-9, not held_out.py's
 recording off, and prints for each model the falls inside the square over the
 metres walked into it (the hazard of ``harness/report/hazard.py``), the crossings,
 and the variant's hazard against the defaults': the ratio and the exact two-sided
-test, stratified by tile size. The README's "tried on dev seeds" figures come from
+test, stratified by tile size. The "tried on the dev seeds" figures of ``docs/terrain.md`` come from
 it. Trials are kept under ``--out`` (the run store), so a second variant reuses the
 defaults' trials. Run from the repository root (about two minutes per 20 seeds
 and condition on two cores):

@@ -3,8 +3,8 @@
 On the tiles a robot on one foot falls outward over it, and the fall is decided
 where that foot landed: 0.1 s after a touchdown the DCM is normally 4 cm inside
 the landed sole's centre, but at the landings that began an outward fall it was
-5.7-7.1 cm outside it, beyond the sole's outer edge (README, "Where the tiles'
-falls begin"; ``benchmarks/fall_trace.py --landings``). Only the foot's placement
+5.7-7.1 cm outside it, beyond the sole's outer edge (README, "Table 2 on
+COMAN", the sideways falls; ``benchmarks/fall_trace.py --landings``). Only the foot's placement
 can catch such a fall. Here, during each single support, the divergent component
 of motion (DCM) of the whole robot's measured COM is predicted to the touchdown
 under the stance foot's ZMP reference ``p`` (``xi_dot = omega (xi - p)``):
