@@ -5,10 +5,12 @@ Runs terrain.toml on development seeds (not the file's 0-9, not held_out.py's
 recording off, and prints for each model the falls inside the square over the
 metres walked into it (the hazard of ``harness/report/hazard.py``), the crossings,
 and the variant's hazard against the defaults': the ratio and the exact two-sided
-test, stratified by tile size. The "tried on the dev seeds" figures of ``docs/terrain.md`` come from
-it. Trials are kept under ``--out`` (the run store), so a second variant reuses the
-defaults' trials. Run from the repository root (about two minutes per 20 seeds
-and condition on two cores):
+test, stratified by tile size; then, in each arm, every other model's hazard
+against the first model's (the same test on the same trials). The "tried on the
+dev seeds" figures of ``docs/terrain.md`` come from it. Trials are kept under
+``--out`` (the run store), so a second variant reuses the defaults' trials. Run
+from the repository root (about two minutes per 20 seeds and condition on two
+cores):
 
     python benchmarks/terrain_variant.py [--seeds 1005-1044] [--models lipm,three_mass]
         KEY=VALUE [KEY=VALUE ...]
@@ -38,6 +40,49 @@ def seeds(text: str) -> list[int]:
     return [int(v) for v in text.split(",")]
 
 
+def compare(seed_list: list[int], models: list[str], out: Path, overrides: list[str]
+            ) -> None:
+    """Run terrain.toml on ``seed_list`` as it is and with ``overrides`` (under
+    ``out``, the run store) and print the comparison (the module docstring)."""
+    path = ROOT / "experiments" / "terrain.toml"
+    tiles = load_experiment(path, [])[1]["sweep"]["scenario.terrain.tile_m"]  # the file's
+    common = [f'sweep={{"scenario.terrain.tile_m" = {tiles}, seed = {seed_list}}}',
+              f"compare={json.dumps(models)}", "recording.enabled=false"]
+    size = float(load_experiment(path, common)[0].scenario.terrain.size_m)
+    runs = [Run.load(d) for d in run_experiments(
+        [(*load_experiment(path, common + extra), path.read_text())
+         for extra in ([], overrides)], out)]
+    trials = [{model: [t for t in all_trials(run, model) if "distance_before_fall_m" in t]
+               for model in models} for run in runs]
+
+    def ratio(a: list[dict], b: list[dict]) -> str:
+        """b's hazard over a's, and the exact test stratified by tile size."""
+        strata = [tuple(square_fall_rate([t for t in arm
+                                          if t["point"].get("scenario.terrain.tile_m") == tile],
+                                         size) for arm in (a, b))
+                  for tile in tiles]
+        ra, rb = square_fall_rate(a, size), square_fall_rate(b, size)
+        return f"{rb.rate / ra.rate:.2f}, {stratified_rate_ratio_test(strata):.2g}"
+
+    print(f"terrain.toml, seeds {seed_list[0]}-{seed_list[-1]} ({len(seed_list)}), "
+          f"{' '.join(overrides)} against the defaults")
+    print(f"{'model':21} | {'defaults: falls / m, hazard, crossed':>38} | "
+          f"{'variant':>28} | ratio, p (stratified by tile size)")
+    for model in models:
+        cells = []
+        for arm in trials:
+            r = square_fall_rate(arm[model], size)
+            crossed = sum(bool(t.get("succeeded")) for t in arm[model])
+            cells.append(f"{r.falls} / {r.metres:.1f} m, {r.rate:.3f}, {crossed} of "
+                         f"{len(arm[model])}")
+        print(f"{model:21} | {cells[0]:>38} | {cells[1]:>28} | "
+              f"{ratio(trials[0][model], trials[1][model])}")
+    for model in models[1:]:  # the models against the first, within each arm
+        print(f"{model + ' / ' + models[0]:36} (ratio, p): defaults "
+              f"{ratio(trials[0][models[0]], trials[0][model])}, variant "
+              f"{ratio(trials[1][models[0]], trials[1][model])}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=seeds, default=seeds("1005-1044"))
@@ -46,34 +91,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "terrain_variant")
     parser.add_argument("overrides", nargs="+", help="--set overrides of terrain.toml")
     args = parser.parse_args()
-    models = args.models.split(",")
-    path = ROOT / "experiments" / "terrain.toml"
-    tiles = load_experiment(path, [])[1]["sweep"]["scenario.terrain.tile_m"]  # the file's
-    common = [f'sweep={{"scenario.terrain.tile_m" = {tiles}, seed = {args.seeds}}}',
-              f"compare={json.dumps(models)}", "recording.enabled=false"]
-    size = float(load_experiment(path, common)[0].scenario.terrain.size_m)
-    runs = [Run.load(d) for d in run_experiments(
-        [(*load_experiment(path, common + extra), path.read_text())
-         for extra in ([], args.overrides)], args.out)]
-    print(f"terrain.toml, seeds {args.seeds[0]}-{args.seeds[-1]} ({len(args.seeds)}), "
-          f"{' '.join(args.overrides)} against the defaults")
-    print(f"{'model':21} | {'defaults: falls / m, hazard, crossed':>38} | "
-          f"{'variant':>28} | ratio, p (stratified by tile size)")
-    for model in models:
-        base, variant = ([t for t in all_trials(run, model) if "distance_before_fall_m" in t]
-                         for run in runs)
-        cells = []
-        for trials in (base, variant):
-            r = square_fall_rate(trials, size)
-            crossed = sum(bool(t.get("succeeded")) for t in trials)
-            cells.append(f"{r.falls} / {r.metres:.1f} m, {r.rate:.3f}, {crossed} of {len(trials)}")
-        strata = [tuple(square_fall_rate([t for t in trials
-                                          if t["point"].get("scenario.terrain.tile_m") == tile],
-                                         size) for trials in (base, variant))
-                  for tile in tiles]
-        a, b = square_fall_rate(base, size), square_fall_rate(variant, size)
-        print(f"{model:21} | {cells[0]:>38} | {cells[1]:>28} | {b.rate / a.rate:.2f}, "
-              f"{stratified_rate_ratio_test(strata):.2g}")
+    compare(args.seeds, args.models.split(","), args.out, args.overrides)
 
 
 if __name__ == "__main__":
