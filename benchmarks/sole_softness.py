@@ -29,7 +29,7 @@ PACKAGED = ROOT / "walking" / "robots" / "coman"
 SOLREF = re.compile(r"^sole_solref = \[[^\]]*\]$", re.MULTILINE)
 
 
-def softer_copy(time_constant_s: float, out: Path) -> Path:
+def sole_copy(time_constant_s: float, out: Path) -> Path:
     """The packaged COMAN with the soles' contact time constant ``time_constant_s``
     [s] (damping ratio unchanged, 1), written under ``out``; its folder."""
     text = (PACKAGED / "robot.toml").read_text()
@@ -54,7 +54,7 @@ def main() -> None:
     args = parser.parse_args()
     if not args.time_constant > 0:
         raise SystemExit("--time-constant must be positive [s]")
-    folder = softer_copy(args.time_constant, args.out)
+    folder = sole_copy(args.time_constant, args.out)
     print(f"soles' contact time constant {args.time_constant:g} s: {folder}")
     compare(args.seeds, args.models.split(","), args.out, [f"robot.description={folder}"])
 
