@@ -16,9 +16,9 @@ PACKAGES = ("tmh", "numpy", "scipy", "qpsolvers", "daqp", "clarabel", "mujoco", 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _git(*args: str) -> str | None:
+def _git(root: Path, *args: str) -> str | None:
     try:
-        out = subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True,
+        out = subprocess.run(["git", *args], cwd=root, capture_output=True, text=True,
                              timeout=10, check=True)
     except (OSError, subprocess.SubprocessError):
         return None
@@ -79,8 +79,8 @@ def _git_state(root: Path) -> dict[str, str]:
     process and checkout, as :func:`code_fingerprint` reads the code: what a
     process runs is the code it imported, and the two ``git`` processes take about
     9 ms (2 of them this process's CPU), which every recorded trial paid before."""
-    sha = (_git("rev-parse", "HEAD") or "unknown").strip()
-    status = _git("status", "--porcelain")
+    sha = (_git(root, "rev-parse", "HEAD") or "unknown").strip()
+    status = _git(root, "status", "--porcelain")
     return {"git_sha": sha,
             "git_dirty": "unknown" if status is None else str(bool(status.strip())).lower()}
 
