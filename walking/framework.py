@@ -374,6 +374,18 @@ class WalkingFramework:
         f = self.plan.footsteps[index]
         self._move_landed(index, f.x + shift[0], f.y + shift[1])
 
+    def delay_lift_off(self, time: float, delay: float) -> None:
+        """The swing of the single support in force at ``time`` (the one that
+        starts at ``time``, at its first cycle) lifts off ``delay`` [s] after the
+        phase's start: the plan re-timed (:meth:`GaitPlan.delay_lift_off`: a
+        longer single support, later phases after it) and the state machine told,
+        so that the MPC previews the later lift-off and landing.
+
+        Raises:
+            ModelDefinitionError: see :meth:`GaitPlan.delay_lift_off`.
+        """
+        self.state_machine.delay_lift_off(self.plan.delay_lift_off(time, delay))
+
     def land_measured(self, time: float, sole: np.ndarray) -> None:
         """In double support, the landed footstep where the sensors measured the sole.
 

@@ -93,10 +93,19 @@ class WalkingStateMachine:
         self.state = WalkState.IDLE
         self.time_in_state = 0.0
         self.steps_remaining = n_steps
+        self._late = 0.0  # how much longer the present or next single support lasts [s]
+
+    def delay_lift_off(self, extra: float) -> None:
+        """The single support in force, or the one that starts at the next
+        :meth:`advance`, lasts ``extra`` [s] longer (the plan's late lift-off,
+        ``GaitPlan.delay_lift_off``)."""
+        self._late += extra
 
     def advance(self, dt: float, walk_requested: bool) -> WalkState:
         """Advance by one control period ``dt`` [s] and return the new state."""
         self.time_in_state += dt
+        if self._late and self.state is WalkState.SINGLE_SUPPORT:
+            self.time_in_state, self._late = self.time_in_state - self._late, 0.0
         new = next_state(
             self.state, self.time_in_state, self.timings, walk_requested, self.steps_remaining
         )
@@ -104,4 +113,6 @@ class WalkingStateMachine:
             if new is WalkState.SINGLE_SUPPORT:
                 self.steps_remaining -= 1
             self.state, self.time_in_state = new, 0.0
+            if self._late and new is WalkState.SINGLE_SUPPORT:
+                self.time_in_state, self._late = -self._late, 0.0
         return new

@@ -198,6 +198,9 @@ class LandingComplianceConfig(Strict):
     # other foot still carries the robot)
     max_hold_s: NonNegativeFloat | None = None
     max_slope_rad: PositiveFloat = 0.25  # the steepest slope a sole follows and holds
+    # the next swing waits, one control period at a time, while this foot is still
+    # in its hold, up to this long after its single support's start [s] (0: never)
+    max_lift_wait_s: NonNegativeFloat = 0.0
 
 
 class ForceDifferenceConfig(Strict):

@@ -230,6 +230,9 @@ class HumanoidRig:
         clock.mark(SENSING)
         if self._measured_footholds:
             self._land_measured(obs.time, m)
+        landing = self._feet.landing
+        if landing is not None and (late := landing.lift_wait(obs.time, self._dt)) is not None:
+            self.framework.delay_lift_off(obs.time, late)  # the stance foot still settles
         targets, tel = self.framework.step(obs.time, m.measured)
         clock.mark(FRAMEWORK)
         clock.move(FRAMEWORK, QP, float(tel.solve_time_s.sum()))
@@ -301,7 +304,8 @@ class HumanoidRig:
         if phase.state is WalkState.SINGLE_SUPPORT:
             foot, f = side_index(phase.landing.side), phase.landing
             end = phase.t_start + phase.duration
-            travel_end = phase.t_start + self.exp.gait.swing_travel_end * phase.duration
+            lift, swing = self.plan.swing_window(phase)
+            travel_end = lift + self.exp.gait.swing_travel_end * swing
             com = self.setup.geometry.com(m.masses[[0, 2]], m.waist, m.waist_yaw)
             shift = capture.update(phase.step, foot, com, targets.zmp[j],
                                    np.array([f.x, f.y]), f.yaw, end - t, travel_end - t)

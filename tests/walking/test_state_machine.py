@@ -77,3 +77,22 @@ def test_machine_without_steps_never_leaves_idle():
 def test_phase_timings_reject_non_positive_durations(field, value):
     with pytest.raises(ModelDefinitionError, match=field):
         PhaseTimings(**{field: value})
+
+
+@pytest.mark.parametrize("when", ["before", "during"])
+def test_a_late_lift_off_lengthens_the_single_support(when):
+    """Told before the single support starts (at its first cycle, before the
+    advance that enters it) or during it, the phase lasts that much longer."""
+    dt = 0.02
+    machine = WalkingStateMachine(T, 2)
+    states = []
+    for _ in range(int(round((0.4 + 2 + 1.0) / dt))):
+        if when == "before" and len(states) == 20:  # the next advance enters it
+            machine.delay_lift_off(0.06)
+        if when == "during" and len(states) == 25:  # 0.1 s into the first one
+            machine.delay_lift_off(0.04)
+            machine.delay_lift_off(0.02)
+        states.append(machine.advance(dt, walk_requested=True))
+    runs = [(s, len(list(g))) for s, g in itertools.groupby(states)]
+    assert runs[:4] == [(S.INITIALIZE, 20), (S.SINGLE_SUPPORT, 33),  # 0.6 + 0.06 s
+                        (S.DOUBLE_SUPPORT, 20), (S.SINGLE_SUPPORT, 30)]

@@ -10,6 +10,9 @@ phases come the references of Sect. 4.2-4.3 at any times:
 - Hip, eq. (3): the analytic LIPM solution over each step (single + double
   support), from the middle of the feet at lift-off to the middle at landing.
 - Feet: the stance foot fixed, the swing foot on a Bezier curve (swing height).
+  A swing may lift off late (:meth:`GaitPlan.delay_lift_off`, the robot's wait
+  for a landing to settle): its single support lasts that much longer, the
+  swing keeps its duration, and every later phase moves by as much.
 - Leg masses, Sect. 4.3: each leg's mass midway between its foot and the hip. In
   single support this is the paper's "midpoint of the ZMP and the hip" for the
   stance leg (the ZMP reference is the foot centre); in double support the
@@ -22,6 +25,7 @@ phases come the references of Sect. 4.2-4.3 at any times:
 """
 
 import bisect
+import dataclasses
 import math
 import struct
 from collections.abc import Callable
@@ -239,6 +243,7 @@ class GaitPlan:
         self._t_start = t_start
         self._box_memo: dict = {}  # footstep -> its box, plan frame
         self._pair_memo: dict = {}  # (footstep, footstep) -> their box, plan frame
+        self._lift_delays: dict[int, float] = {}  # step -> its swing's late lift-off [s]
         self.phases = self._lay_out(t_start)
         self._set_starts()
         self._grid: float | None = None
@@ -316,8 +321,58 @@ class GaitPlan:
         self.footsteps = new
         self.phases = self._lay_out(self._t_start, j, same_from)
         self._set_starts()
-        if self._cache is not None:  # keep the cached samples of the unchanged phases
-            n = int(np.ceil(kept / self._grid - 1e-9)) if np.isfinite(kept) else None
+        self._cut_cache(kept)  # keep the cached samples of the unchanged phases
+
+    def delay_lift_off(self, time: float, delay: float) -> float:
+        """The swing of the single support in force at ``time`` lifts off ``delay``
+        [s] after the phase's start (a later lift-off than asked before).
+
+        The single support lasts that much longer, the swing keeps its duration
+        (:meth:`swing_window`), and every later phase starts as much later; the
+        footsteps are unchanged. Cached samples from the phase's start on are
+        dropped.
+
+        Returns:
+            How much later the later phases now start [s] (>= 0).
+
+        Raises:
+            ModelDefinitionError: ``time`` not in a step's single support, or a
+                delay shorter than the one in force or beyond the phase.
+        """
+        k = max(bisect.bisect_right(self._start_list, time + 1e-9) - 1, 0)
+        phase = self.phases[k]
+        before = self._lift_delays.get(phase.step, 0.0)
+        if phase.state is not WalkState.SINGLE_SUPPORT or phase.step < 0:
+            raise ModelDefinitionError(f"at t = {time:.3f} s no swing is in force")
+        if not before <= delay < phase.duration:
+            raise ModelDefinitionError(
+                f"a lift-off delay goes from {before} s up to the phase's "
+                f"{phase.duration} s, got {delay}")
+        extra = float(delay) - before
+        if extra == 0.0:
+            return 0.0
+        self._lift_delays[phase.step] = float(delay)
+        self.phases = [*self.phases[:k], dataclasses.replace(
+            phase, duration=phase.duration + extra)] + [
+            dataclasses.replace(p, t_start=p.t_start + extra) for p in self.phases[k + 1:]]
+        self._set_starts()
+        self._cut_cache(phase.t_start)
+        return extra
+
+    def swing_window(self, phase: Phase) -> tuple[float, float]:
+        """When the swing of ``phase`` starts and how long it lasts [s]: the phase's
+        own start and duration, but for a single support whose lift-off is
+        delayed (:meth:`delay_lift_off`)."""
+        if phase.state is WalkState.SINGLE_SUPPORT:
+            d = self._lift_delays.get(phase.step)
+            if d:
+                return phase.t_start + d, phase.duration - d
+        return phase.t_start, phase.duration
+
+    def _cut_cache(self, t: float) -> None:
+        """Drop the cached samples at and after ``t`` [s] (a replan changed them)."""
+        if self._cache is not None:
+            n = int(np.ceil(t / self._grid - 1e-9)) if np.isfinite(t) else None
             self._cache = GaitSample(**{f: getattr(self._cache, f)[:n]
                                         for f in GaitSample.__dataclass_fields__}) if n else None
             self._rows = {k: v[:n] for k, v in self._rows.items()} if n else {}
@@ -429,6 +484,8 @@ class GaitPlan:
         while True:
             state = next_state(state, np.inf, self.timings, True, remaining)
             duration = self.timings.duration(state)
+            if state is WalkState.SINGLE_SUPPORT and step + 1 in self._lift_delays:
+                duration = duration + self._lift_delays[step + 1]  # a late lift-off
             if state is WalkState.INITIALIZE:
                 phase = Phase(state, t, duration, -1, stance, other, other, middle,
                               stance.position, pair, self._plan_box(stance), (0, 1, 1),
@@ -624,7 +681,8 @@ class GaitPlan:
             return self._shift_on_grid(index, lams, footstep)
         for k, sel in self._runs(times, index):
             phase = self.phases[k]
-            lam = (np.clip((times[sel] - phase.t_start) / phase.duration, 0.0, 1.0)
+            t0, duration = self.swing_window(phase)
+            lam = (np.clip((times[sel] - t0) / duration, 0.0, 1.0)
                    if lams is None else lams[sel])
             w_stance, w_other, w_landing = (float(i == footstep) for i in phase.indices)
             stance, moving = self._phase_constants(k)[:2]
@@ -732,12 +790,17 @@ class GaitPlan:
         stance, moving = side_index(phase.stance.side), side_index(phase.other.side)
         p_st = phase.stance.position
         if phase.state in (WalkState.SINGLE_SUPPORT, WalkState.DOUBLE_SUPPORT):
+            late = self._lift_delays.get(phase.step, 0.0)  # the step's late lift-off
             if phase.state is WalkState.SINGLE_SUPPORT:
                 t0, lift_off = phase.t_start, phase.other
             else:
                 t0 = phase.t_start - self.timings.single_support_s
+                if late:
+                    t0 = t0 - late
                 lift_off = self._lift_off(phase.step)
             tf = t0 + self.timings.step_s
+            if late:
+                tf = tf + late
             p_h0 = 0.5 * (p_st + lift_off.position)
             p_hf = 0.5 * (p_st + phase.landing.position)
             # eq. (3) as lipm_hip_segment evaluates it
@@ -884,11 +947,11 @@ class GaitPlan:
         return GaitSample(**{f: getattr(self._cache, f)[k] for f in fields})
 
     def _phase_rows(self, times: np.ndarray) -> dict[str, np.ndarray]:
-        """Each time's phase index and fraction of its phase (as the samplers have
-        them)."""
+        """Each time's phase index and fraction of its phase (of its swing, in a
+        single support: as the samplers have them)."""
         index = np.clip(np.searchsorted(self._starts, times + 1e-9, "right") - 1, 0, None)
-        starts = self._starts[index]
-        durations = np.array([p.duration for p in self.phases])[index]
+        windows = np.array([self.swing_window(p) for p in self.phases])
+        starts, durations = windows[index, 0], windows[index, 1]
         return {"_phase": index, "_lam": np.clip((times - starts) / durations, 0.0, 1.0)}
 
     def _cache_rows(self, times: np.ndarray) -> tuple[int, int] | None:
@@ -953,7 +1016,7 @@ class GaitPlan:
         for k, sel in runs:
             phase = self.phases[k]
             stance, moving, p_stance, p_other, _, swing = self._phase_constants(k)
-            t0, duration = phase.t_start, phase.duration
+            t0, duration = self.swing_window(phase)  # in a single support the ZMP stays
             (zf0, zf1), (zt0, zt1) = phase.zmp_from.tolist(), phase.zmp_to.tolist()
             sx, sy = p_stance.tolist()
             f = self.foot
@@ -1002,7 +1065,8 @@ class GaitPlan:
             phase = self.phases[k]
             stance, moving, p_stance, p_other, hip_c, swing = self._phase_constants(k)
             t = times[sel]
-            lam = np.clip((t - phase.t_start) / phase.duration, 0.0, 1.0)[:, None]
+            t0, duration = self.swing_window(phase)  # (the ZMP and box stay in it)
+            lam = np.clip((t - t0) / duration, 0.0, 1.0)[:, None]
             state[sel] = phase.state
             step[sel] = phase.step
             stance_side[sel] = stance

@@ -32,7 +32,11 @@ rests on the edge and the robot turns about it. Here, per leg:
 
 The double support carries the landing: the other foot is still stiff and loaded
 while the new one settles. On flat ground the foot lands level where planned and
-the walk changes little.
+the walk changes little. Where the hold outlasts the double support (a late
+touchdown), the next swing may wait for it (``max_lift_wait_s``,
+:meth:`LandingCompliance.lift_wait`): the other foot then lifts only once the
+stance foot's hold is over, so that it does not lift off a sole still turning
+onto the ground under it.
 
 Inputs are the joint encoders, the IMU and the ankle F/T normal forces; nothing
 of the terrain. Numpy only. Per-foot arrays are (left, right); ankle angles are
@@ -78,6 +82,9 @@ class LandingSettings:
             (0.25 rad: a 25 mm step under half of COMAN's 0.2 m sole).
         leg: Whether the whole leg (not the ankle alone) goes soft at touchdown
             and follows the measured joints until the foot has settled.
+        max_lift_wait_s: How long after its single support's start a swing may
+            wait, one control period at a time, while its stance foot is still in
+            its contact hold [s] (0: never).
     """
 
     soft_scale: float = 0.05
@@ -89,6 +96,7 @@ class LandingSettings:
     leg: bool = False
     max_hold_s: float = 0.16
     max_slope_rad: float = 0.25
+    max_lift_wait_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -128,6 +136,27 @@ class LandingCompliance:
         self.mode = np.full(2, _FREE)
         self._swing: list[int | None] = [None, None]  # the step a foot swings in
         self._since = np.zeros(2)  # start of the current contact hold or ramp [s]
+        self._lifted = -1  # the last step whose swing was let go (lift_wait)
+
+    def lift_wait(self, t: float, dt: float) -> float | None:
+        """Whether the swing of the single support in force at ``t`` waits this
+        period: the lift-off delay to ask of the plan (its swing lifting off at the
+        period's end, ``t + dt`` [s]), or None to let it go.
+
+        It waits while its stance foot is still in its contact hold (its landing
+        not yet settled, by this schedule's own rule), up to ``max_lift_wait_s``
+        after the phase's start; once let go, a swing does not wait again.
+        """
+        phase = self.plan.phase_at(t)
+        if (phase.state is not WalkState.SINGLE_SUPPORT or phase.step < 0
+                or phase.step <= self._lifted):
+            return None
+        delay = t + dt - phase.t_start
+        if (self.mode[side_index(phase.stance.side)] == _CONTACT
+                and delay <= self.settings.max_lift_wait_s + 1e-9):
+            return delay
+        self._lifted = phase.step
+        return None
 
     def update(self, t: float, dt: float, normal_forces: np.ndarray,
                slopes: np.ndarray, on_edge: np.ndarray | None = None) -> LandingCommand:
@@ -155,7 +184,8 @@ class LandingCompliance:
                 if self._swing[i] != phase.step:  # lift-off
                     self._swing[i] = phase.step
                     self.mode[i] = _FREE
-                s = (t - phase.t_start) / phase.duration
+                t0, duration = self.plan.swing_window(phase)
+                s = (t - t0) / duration
                 if self.mode[i] in (_FREE, _RAMP):
                     self.offsets[i] *= np.exp(-dt / st.release_s)
                     self.mode[i] = _SOFT if s >= st.soften_at else _FREE

@@ -197,7 +197,8 @@ class TerrainAdaptation:
             self._lift[i] = self.heights[i]
             self._goal[i] = self.heights[1 - i]  # the ground ahead as under the support
             self._touched[i] = False
-        s = (t - phase.t_start) / phase.duration
+        t0, duration = self.plan.swing_window(phase)  # a late lift-off starts it later
+        s = (t - t0) / duration
         if not self._touched[i] and loaded and s >= self.settings.late_swing:
             self._touch(i, measured)  # early touchdown
         if self._touched[i]:

@@ -250,3 +250,47 @@ def test_the_shift_response_moves_the_feet_and_the_zmp_with_one_footstep():
     np.testing.assert_allclose(1e3 * (b.zmp[:, 0] - a.zmp[:, 0]), zmp, atol=1e-9)
     np.testing.assert_allclose(1e3 * (b.zmp_lower[:, 0] - a.zmp_lower[:, 0]), zmp, atol=1e-6)
     assert zmp[0] == 0.0 and zmp.max() == 1.0 and zmp[-1] == 0.0
+
+
+def test_a_late_lift_off_lengthens_its_single_support_and_moves_the_later_phases():
+    timings, foot = PhaseTimings(1.0, 0.6, 0.4), FootGeometry(0.2, 0.1, 0.9, 0.05)
+
+    def plan():
+        return GaitPlan(plan_straight_footsteps(6, 0.1, 0.1), timings, foot, 0.8, t_start=0.5)
+
+    late, plain = plan(), plan()
+    late.cache_on_grid(0.02)
+    grid = 0.02 * np.arange(500)
+    late.sample(grid)  # a cache to be cut
+    k, single = next((k, p) for k, p in enumerate(late.phases)
+                     if p.state is S.SINGLE_SUPPORT and p.step == 2)
+    t0, end = single.t_start, plain.end_time
+    assert late.delay_lift_off(t0, 0.02) == pytest.approx(0.02)  # one period, then another
+    assert late.delay_lift_off(t0 + 0.02, 0.04) == pytest.approx(0.02)
+    assert late.phases[k].duration == pytest.approx(0.64)
+    assert late.swing_window(late.phases[k]) == pytest.approx((t0 + 0.04, 0.6))
+    for before, after in zip(plain.phases[k + 1:-1], late.phases[k + 1:-1], strict=True):
+        assert after.t_start == pytest.approx(before.t_start + 0.04)
+        assert after.duration == pytest.approx(before.duration)
+    assert late.end_time == pytest.approx(end + 0.04)
+    swing = 1 - late.sample(np.array([t0])).stance_side[0]
+    # the swing foot waits on the ground, then swings as planned, 0.04 s later
+    waiting = late.sample(t0 + np.array([0.0, 0.02, 0.04]))
+    np.testing.assert_allclose(waiting.feet[:, swing], np.tile(
+        plain.sample(np.array([t0])).feet[0, swing], (3, 1)), atol=1e-12)
+    shifted = t0 + 0.04 + np.linspace(0.0, 0.6, 7)
+    np.testing.assert_allclose(late.sample(shifted).feet,
+                               plain.sample(shifted - 0.04).feet, atol=1e-12)
+    # the cut cache gives what the plan computes afresh, and re-laying the
+    # phases out (a replan of later footsteps) keeps the delay
+    fresh = plan()
+    fresh.delay_lift_off(t0, 0.04)
+    for name in ("feet", "zmp", "hip", "state", "leg_masses"):
+        np.testing.assert_allclose(getattr(late.sample(grid), name),
+                                   getattr(fresh.sample(grid), name), atol=1e-12)
+    late.replace_footsteps(6, plan_straight_footsteps(6, 0.1, 0.1)[6:])
+    assert late.end_time == pytest.approx(end + 0.04)
+    with pytest.raises(ModelDefinitionError, match="no swing"):
+        late.delay_lift_off(t0 - 0.1, 0.02)  # a double support
+    with pytest.raises(ModelDefinitionError, match="from 0.04"):
+        late.delay_lift_off(t0, 0.02)  # earlier than already asked

@@ -100,3 +100,26 @@ def test_sole_slopes_from_the_joints_and_the_waist():
     np.testing.assert_allclose(sole_slopes(kin, q, rot_y(0.1)), [[0.0, 0.1], [0.0, 0.1]],
                                atol=1e-12)
     np.testing.assert_allclose(sole_slopes(kin, q, rot_x(-0.05))[:, 0], -0.05, atol=1e-12)
+
+
+def test_a_swing_waits_while_its_stance_foot_is_in_its_hold_up_to_max_lift_wait():
+    plan = straight_plan()
+    single = [p for p in plan.phases if p.state is WalkState.SINGLE_SUPPORT]
+    second = single[1]  # its stance foot landed at the end of the first swing
+    landing = LandingCompliance(plan, LandingSettings(hold_s=0.4, max_lift_wait_s=0.06))
+    t, asked = 0.0, []
+    while t < second.t_start + 0.2:
+        landing.update(t, DT, flat_forces(plan, t), np.zeros((2, 2)))
+        t += DT
+        asked.append((t, landing.lift_wait(t, DT)))
+    waits = [(t - second.t_start, d) for t, d in asked if d is not None]
+    # held 0.4 s after its touchdown, the stance foot is in its hold at the lift-off:
+    # the swing waits 1, 2, 3 periods (0.06 s), then goes, and does not wait again
+    assert [d for _, d in waits] == pytest.approx([0.02, 0.04, 0.06])
+    assert [s for s, _ in waits] == pytest.approx([0.0, 0.02, 0.04])
+    short = LandingCompliance(plan, LandingSettings(max_lift_wait_s=0.06))  # hold 0.08 s
+    t = 0.0
+    while t < second.t_start - 1e-9:
+        short.update(t, DT, flat_forces(plan, t), np.zeros((2, 2)))
+        t += DT
+    assert short.lift_wait(t, DT) is None  # its hold is over by the lift-off
