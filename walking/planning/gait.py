@@ -794,13 +794,9 @@ class GaitPlan:
             if phase.state is WalkState.SINGLE_SUPPORT:
                 t0, lift_off = phase.t_start, phase.other
             else:
-                t0 = phase.t_start - self.timings.single_support_s
-                if late:
-                    t0 = t0 - late
+                t0 = phase.t_start - self.timings.single_support_s - late
                 lift_off = self._lift_off(phase.step)
-            tf = t0 + self.timings.step_s
-            if late:
-                tf = tf + late
+            tf = t0 + self.timings.step_s + late  # (x -/+ 0.0 is x, bit for bit)
             p_h0 = 0.5 * (p_st + lift_off.position)
             p_hf = 0.5 * (p_st + phase.landing.position)
             # eq. (3) as lipm_hip_segment evaluates it

@@ -147,6 +147,8 @@ class LandingCompliance:
         not yet settled, by this schedule's own rule), up to ``max_lift_wait_s``
         after the phase's start; once let go, a swing does not wait again.
         """
+        if not self.settings.max_lift_wait_s:  # off: nothing to look up each period
+            return None
         phase = self.plan.phase_at(t)
         if (phase.state is not WalkState.SINGLE_SUPPORT or phase.step < 0
                 or phase.step <= self._lifted):
