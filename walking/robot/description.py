@@ -200,10 +200,6 @@ class RobotDescription:
                          for n in self.subtree(self.joints[arm.joints[0]].child))
 
 
-def _where(path: Path, key: str) -> str:
-    return f"{path}: {key}"
-
-
 class _Table:
     """A TOML table read key by key, with errors naming the file and the dotted key."""
 
