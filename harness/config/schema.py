@@ -483,12 +483,19 @@ class WalkScenario(Strict):
     push_ramp: PushRampConfig | None = None
     # Uneven terrain (Sect. 7.2.4, humanoid only): success is leaving its square.
     terrain: TerrainConfig | None = None
+    # Steer the straight walk back to its heading from the robot's true support
+    # foot (humanoid, straight walks only: the footsteps beyond the MPC's preview
+    # are replanned at every step, walking.planning.heading).
+    keep_heading: StrictBool = False
 
     @model_validator(mode="after")
     def _one_push_kind(self) -> "WalkScenario":
         if self.push is not None and self.push_ramp is not None:
             raise ValueError("push and push_ramp cannot both be set (a trial has one push "
                              "or one ramp): remove scenario.push or scenario.push_ramp")
+        if self.keep_heading and (self.turn_rad_per_step or self.lateral_m):
+            raise ValueError("scenario.keep_heading steers a straight walk: leave "
+                             "turn_rad_per_step and lateral_m at 0 with it")
         t = self.terrain
         if t is not None and self.n_steps * self.step_length_m < t.start_x_m + t.size_m:
             raise ValueError(
@@ -774,6 +781,9 @@ class Experiment(Strict):
         if getattr(s, "terrain", None) is not None and self.plant.kind != "humanoid":
             raise ValueError("scenario.terrain needs plant.kind = \"humanoid\" (the model "
                              "plant has no ground to be uneven)")
+        if getattr(s, "keep_heading", False) and self.plant.kind != "humanoid":
+            raise ValueError("scenario.keep_heading needs plant.kind = \"humanoid\" (the "
+                             "model plant walks its plan, it has no heading to lose)")
         if isinstance(s, OmniScenario):
             widest = s.scale_factor * max(abs(g.y_m) for g in s.schedule)
             if widest >= 2 * self.gait.half_width_m:

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.config.scenarios import disk_center
-from harness.config.schema import DiskScenario, Experiment
+from harness.config.schema import DiskScenario, Experiment, WalkScenario
 from harness.log.humanoid_log import HumanoidLog
 from harness.run.controller import framework_settings
 from harness.run.humanoid_setup import (
@@ -58,6 +58,7 @@ from walking.planar import rotate
 from walking.planning.circuit import Circuit, PlanToWorld
 from walking.planning.footsteps import start_point
 from walking.planning.gait import GaitPlan, side_index
+from walking.planning.heading import keep_heading
 from walking.planning.support import distance_outside
 from walking.robot.balance import DcmFeedback
 from walking.robot.capture_step import CaptureStep
@@ -104,6 +105,37 @@ class DiskSteering:
             return None
         to_world = PlanToWorld(frame.target[:2], frame.anchor[:2], -frame.yaw)
         feet = self._circuit.continue_from(self._plan.footsteps[:first], to_world)
+        self._framework.replan(t, first, feet[first:])
+        return first
+
+
+class HeadingSteering:
+    """A straight walk steered back to its heading (``scenario.keep_heading``).
+
+    At the start of every step the footsteps beyond the MPC's preview are
+    replanned from the robot's true support foot, as for the disk, each turning
+    back to the walk's heading (the plan's, 0 in the world) by at most the
+    disk circuit's default largest turn per step (``walking.planning.heading``).
+    """
+
+    MAX_TURN_RAD = 0.3
+
+    def __init__(self, exp: Experiment, plan: GaitPlan, framework: WalkingFramework):
+        self._length, self._half = exp.scenario.step_length_m, exp.gait.half_width_m
+        self._plan, self._framework, self._step = plan, framework, -1
+
+    def update(self, t: float, frame: PlanFrame) -> int | None:
+        """Replan if a step has just begun; returns the first replaced index, if any."""
+        phase = self._plan.phase_at(t)
+        if phase.state is not WalkState.SINGLE_SUPPORT or phase.step == self._step:
+            return None
+        self._step = phase.step
+        first = self._framework.preview_footsteps(t) + 2
+        if first >= len(self._plan.footsteps) - 1:  # the walk's end is already in view
+            return None
+        to_world = PlanToWorld(frame.target[:2], frame.anchor[:2], -frame.yaw)
+        feet = keep_heading(self._plan.footsteps, first, to_world, 0.0, self._length,
+                            self._half, self.MAX_TURN_RAD)
         self._framework.replan(t, first, feet[first:])
         return first
 
@@ -186,9 +218,11 @@ class HumanoidRig:
         self._saturated_cycles = 0
         self._comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
         self._zmp_row = setup.controller.output_names.index("zmp")
+        sc = exp.scenario
         self._steering = (DiskSteering(exp, plan, self.framework)
-                          if isinstance(exp.scenario, DiskScenario)
-                          and exp.scenario.steer_by_position else None)
+                          if isinstance(sc, DiskScenario) and sc.steer_by_position
+                          else HeadingSteering(exp, plan, self.framework)
+                          if isinstance(sc, WalkScenario) and sc.keep_heading else None)
         self._polygons = PhasePolygons(plan)
         self._extra = {"predicted": [], "models": {"three_mass": [], "lipm": []}, "bias": []}
         self._world_com = [obs.true_com[:2].copy()]

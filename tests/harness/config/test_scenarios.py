@@ -69,6 +69,8 @@ def test_the_omni_schedule_steps_through_its_segments():
 @pytest.mark.parametrize("name, override, message", [
     ("terrain", 'plant={kind = "model"}', "scenario.terrain needs"),
     ("terrain", "scenario.n_steps=10", "could never leave the square"),
+    ("tracking", "scenario.keep_heading=true", "scenario.keep_heading needs"),
+    ("walk_turn", "scenario.keep_heading=true", "keep_heading steers a straight walk"),
     ("omni", "scenario.scale_factor=3.0", "would land on or across"),
     ("disk", "scenario.keep_distance_m=1.0", "must exceed disk_radius_m"),
     ("omni", "scenario.end_s=10.0", "must come after the last segment"),
