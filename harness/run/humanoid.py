@@ -24,6 +24,7 @@ saturation). What the log holds: :mod:`harness.log.humanoid_log`.
 
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -56,7 +57,7 @@ from harness.run.timing import (
 from walking.framework import Telemetry, WalkingFramework
 from walking.planar import rotate
 from walking.planning.circuit import Circuit, PlanToWorld
-from walking.planning.footsteps import start_point
+from walking.planning.footsteps import Footstep, start_point
 from walking.planning.gait import GaitPlan, side_index
 from walking.planning.heading import keep_heading
 from walking.planning.support import distance_outside
@@ -74,70 +75,67 @@ from walking.sim.mujoco.feedforward import PlannedFeedforward
 from walking.sim.mujoco.humanoid import HumanoidObservation, MujocoHumanoid
 from walking.state_machine import WalkState
 
+#: How a steering continues the plan's footsteps from index ``first`` on, given
+#: where the plan frame is in the world: the whole new list (plan frame).
+Continuation = Callable[[list[Footstep], int, PlanToWorld], list[Footstep]]
 
-class DiskSteering:
-    """The disk circuit steered by the robot's real position (Sect. 7.2.1).
 
-    At the start of every step the circuit is planned again from the robot's
-    true pose (the simulator's, as a localisation system would give it): the
-    transform from the plan frame to the world is measured at the support foot,
-    and the footsteps beyond the MPC's preview are replaced by the rest of the
-    lap steered from there (``walking.planning.circuit``). The plan ends when the
-    lap closes, so the trial's length follows the robot.
+class StepSteering:
+    """The plan steered by the robot's real pose, once a step.
+
+    At the start of every step the transform from the plan frame to the world is
+    measured at the true support foot (the simulator's pose, as a localisation
+    system would give it) and the footsteps beyond the MPC's preview are replaced
+    by ``continuation``'s from there. :func:`steering_of` builds the scenario's.
     """
 
-    def __init__(self, exp: Experiment, plan: GaitPlan, framework: WalkingFramework):
-        s = exp.scenario
+    def __init__(self, plan: GaitPlan, framework: WalkingFramework,
+                 continuation: Continuation):
+        self._plan, self._framework, self._continue = plan, framework, continuation
+        self._step = -1
+
+    def update(self, t: float, frame: PlanFrame) -> int | None:
+        """Replan if a step has just begun; returns the first replaced index, if any."""
+        phase = self._plan.phase_at(t)
+        if phase.state is not WalkState.SINGLE_SUPPORT or phase.step == self._step:
+            return None
+        self._step = phase.step
+        first = self._framework.preview_footsteps(t) + 2
+        if first >= len(self._plan.footsteps) - 1:  # the plan's end is already in view
+            return None
+        to_world = PlanToWorld(frame.target[:2], frame.anchor[:2], -frame.yaw)
+        feet = self._continue(self._plan.footsteps, first, to_world)
+        self._framework.replan(t, first, feet[first:])
+        return first
+
+
+#: The largest turn of one step back to a straight walk's heading [rad]: the disk
+#: circuit's default (``scenario.max_turn_rad``).
+KEEP_HEADING_MAX_TURN_RAD = 0.3
+
+
+def steering_of(exp: Experiment, plan: GaitPlan, framework: WalkingFramework
+                ) -> StepSteering | None:
+    """The scenario's steering, or None:
+
+    - the disk (``steer_by_position``, Sect. 7.2.1): the rest of the lap steered
+      from the robot's real position (``walking.planning.circuit``); the plan ends
+      when the lap closes, so the trial's length follows the robot;
+    - a straight walk (``keep_heading``): each step turns back to the walk's
+      heading (the plan's, 0 in the world) by at most
+      ``KEEP_HEADING_MAX_TURN_RAD`` (``walking.planning.heading``).
+    """
+    s, half = exp.scenario, exp.gait.half_width_m
+    if isinstance(s, DiskScenario) and s.steer_by_position:
         start = start_point(plan.footsteps)
-        self._circuit = Circuit(disk_center(s, start), start, s.keep_distance_m,
-                                s.step_length_m, exp.gait.half_width_m, s.lookahead_m,
-                                s.max_turn_rad)
-        self._plan, self._framework, self._step = plan, framework, -1
-
-    def update(self, t: float, frame: PlanFrame) -> int | None:
-        """Replan if a step has just begun; returns the first replaced index, if any."""
-        phase = self._plan.phase_at(t)
-        if phase.state is not WalkState.SINGLE_SUPPORT or phase.step == self._step:
-            return None
-        self._step = phase.step
-        first = self._framework.preview_footsteps(t) + 2
-        if first >= len(self._plan.footsteps) - 1:  # the lap's end is already in view
-            return None
-        to_world = PlanToWorld(frame.target[:2], frame.anchor[:2], -frame.yaw)
-        feet = self._circuit.continue_from(self._plan.footsteps[:first], to_world)
-        self._framework.replan(t, first, feet[first:])
-        return first
-
-
-class HeadingSteering:
-    """A straight walk steered back to its heading (``scenario.keep_heading``).
-
-    At the start of every step the footsteps beyond the MPC's preview are
-    replanned from the robot's true support foot, as for the disk, each turning
-    back to the walk's heading (the plan's, 0 in the world) by at most the
-    disk circuit's default largest turn per step (``walking.planning.heading``).
-    """
-
-    MAX_TURN_RAD = 0.3
-
-    def __init__(self, exp: Experiment, plan: GaitPlan, framework: WalkingFramework):
-        self._length, self._half = exp.scenario.step_length_m, exp.gait.half_width_m
-        self._plan, self._framework, self._step = plan, framework, -1
-
-    def update(self, t: float, frame: PlanFrame) -> int | None:
-        """Replan if a step has just begun; returns the first replaced index, if any."""
-        phase = self._plan.phase_at(t)
-        if phase.state is not WalkState.SINGLE_SUPPORT or phase.step == self._step:
-            return None
-        self._step = phase.step
-        first = self._framework.preview_footsteps(t) + 2
-        if first >= len(self._plan.footsteps) - 1:  # the walk's end is already in view
-            return None
-        to_world = PlanToWorld(frame.target[:2], frame.anchor[:2], -frame.yaw)
-        feet = keep_heading(self._plan.footsteps, first, to_world, 0.0, self._length,
-                            self._half, self.MAX_TURN_RAD)
-        self._framework.replan(t, first, feet[first:])
-        return first
+        circuit = Circuit(disk_center(s, start), start, s.keep_distance_m,
+                          s.step_length_m, half, s.lookahead_m, s.max_turn_rad)
+        return StepSteering(plan, framework, lambda feet, first, to_world:
+                            circuit.continue_from(feet[:first], to_world))
+    if isinstance(s, WalkScenario) and s.keep_heading:
+        return StepSteering(plan, framework, lambda feet, first, to_world: keep_heading(
+            feet, first, to_world, 0.0, s.step_length_m, half, KEEP_HEADING_MAX_TURN_RAD))
+    return None
 
 
 class PhasePolygons:
@@ -218,11 +216,7 @@ class HumanoidRig:
         self._saturated_cycles = 0
         self._comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
         self._zmp_row = setup.controller.output_names.index("zmp")
-        sc = exp.scenario
-        self._steering = (DiskSteering(exp, plan, self.framework)
-                          if isinstance(sc, DiskScenario) and sc.steer_by_position
-                          else HeadingSteering(exp, plan, self.framework)
-                          if isinstance(sc, WalkScenario) and sc.keep_heading else None)
+        self._steering = steering_of(exp, plan, self.framework)
         self._polygons = PhasePolygons(plan)
         self._extra = {"predicted": [], "models": {"three_mass": [], "lipm": []}, "bias": []}
         self._world_com = [obs.true_com[:2].copy()]
