@@ -1,10 +1,11 @@
-"""Exception tree of the walking framework, and the argument check that raises it.
+"""Exception tree of the walking framework, the argument check that raises it, and
+the hint an unknown key's error gives.
 
 Failures of third-party code (qpsolvers backends, scipy) are caught and re-raised
 as one of these, so callers never depend on a backend's own exception types.
 """
 
-
+import difflib
 import math
 
 
@@ -37,3 +38,12 @@ def check_positive(**values: float) -> None:
     for name, value in values.items():
         if not (math.isfinite(value) and value > 0):
             raise ModelDefinitionError(f"{name} must be positive and finite, got {value}")
+
+
+def unknown_key_hint(key: str, allowed: list[str]) -> str:
+    """What an unknown ``key`` of a table could have been: the closest of the
+    ``allowed`` keys, if one is close, then all of them (a sentence to append)."""
+    allowed = sorted(allowed)
+    close = difflib.get_close_matches(key, allowed, n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    return f"{hint} Allowed here: {', '.join(allowed)}."

@@ -10,15 +10,16 @@ experiment can pose, so a bad file fails before any work.
 
 import math
 import tomllib
+import types
+import typing
 from pathlib import Path
 from typing import Any
 
-from pydantic import (
-    ValidationError,
-)
+from pydantic import BaseModel, ValidationError
 
 from harness.config import preflight
 from harness.config.schema import UNION_TAGS, ConfigError, Experiment, RobotConfig
+from walking.exceptions import unknown_key_hint
 
 
 def _format_errors(source: str, error: ValidationError) -> str:
@@ -32,11 +33,43 @@ def _format_errors(source: str, error: ValidationError) -> str:
         where = loc or "(top level)"
         value = item.get("input")
         shown = "" if isinstance(value, dict) else f" (got {value!r})"
-        message = item["msg"].removeprefix("Value error, ")
+        message, hint = item["msg"].removeprefix("Value error, "), ""
         if item["type"] == "extra_forbidden":
-            message = "unknown key"
-        lines.append(f"  {where}: {message}{shown}")
+            message, hint = "unknown key", _allowed_keys(item["loc"])
+        lines.append(f"  {where}: {message}{shown}{hint}")
     return "\n".join(lines)
+
+
+def _allowed_keys(loc: tuple) -> str:
+    """What an unknown key at pydantic's ``loc`` could have been: the closest key of
+    its table, if one is close, and every key the table allows ("" where the
+    table cannot be told)."""
+    sections: list[type[BaseModel]] = [Experiment]
+    for part in loc[:-1]:
+        if isinstance(part, int) or str(part).startswith(("function-", "tagged-")):
+            continue  # a list's item, or a validator's name
+        fields = [m.model_fields[part] for m in sections if part in m.model_fields]
+        if fields:
+            sections = _models_in(fields[0].annotation)
+        else:  # a tagged union's tag (scenario.walk): the member of that kind
+            sections = [m for m in sections if "kind" in m.model_fields
+                        and part in typing.get_args(m.model_fields["kind"].annotation)]
+    if len(sections) != 1:
+        return ""
+    return unknown_key_hint(str(loc[-1]), list(sections[0].model_fields))
+
+
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    """The config sections an annotation holds: itself, or those inside an
+    ``Annotated``, an optional, a union or a list."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType, typing.Annotated, list):
+        args = typing.get_args(annotation)
+        return [m for a in (args[:1] if origin is typing.Annotated else args)
+                for m in _models_in(a)]
+    return []
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:

@@ -21,7 +21,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from walking.exceptions import ModelDefinitionError
+from walking.exceptions import ModelDefinitionError, unknown_key_hint
 from walking.robot.figures import JointRow, LinkRow, read_joint_table, read_link_table
 
 #: The two feet, in the order every per-foot array uses.
@@ -272,7 +272,7 @@ class _Table:
         """Refuse keys nobody read (a typo would otherwise be silently ignored)."""
         extra = [k for k in self.data if k not in self._read]
         if extra:
-            raise self.fail(extra[0], "unknown key")
+            raise self.fail(extra[0], "unknown key" + unknown_key_hint(extra[0], self._read))
 
 
 def _read_toml(path: Path) -> dict:

@@ -54,6 +54,32 @@ def test_bad_values_name_file_key_and_allowed(tmp_path, text, key, hint):
     assert hint in message
 
 
+@pytest.mark.parametrize(
+    "text, key, close, allowed",
+    [
+        (MINIMAL + "n_stepz = 3\n", "scenario.n_stepz", "'n_steps'", "step_length_m"),
+        (MINIMAL + "[gait]\nswing_rize = 0.4\n", "gait.swing_rize", "'swing_rise'",
+         "swing_fall"),
+        ('name = "t"\nmodle = "lipm"\n[scenario]\nkind = "walk"\n', "modle", "'model'",
+         "compare"),
+        (MINIMAL + '[plant]\nkind = "humanoid"\n[plant.landing_compliance_settings]\n'
+         "hold_z = 0.1\n", "plant.landing_compliance_settings.hold_z", "'hold_s'",
+         "max_lift_wait_s"),
+        (MINIMAL + "[scenario.push]\nforcen = 10.0\n", "scenario.push.forcen", "'force_n'",
+         "duration_s"),
+        (MINIMAL + "[[search]]\nmetric = 'm'\nkey = 'seed'\nhigh = 3\nzzz = 1\n",
+         "search.0.zzz", None, "resolution"),
+    ],
+)
+def test_an_unknown_key_names_the_closest_key_and_what_its_table_allows(
+        tmp_path, text, key, close, allowed):
+    with pytest.raises(ConfigError) as info:
+        load_experiment(write(tmp_path, text))
+    line = next(ln for ln in str(info.value).splitlines() if key + ": unknown key" in ln)
+    assert ("did you mean " + close in line) if close else "did you mean" not in line
+    assert "Allowed here:" in line and allowed in line
+
+
 def test_missing_and_malformed_files(tmp_path):
     with pytest.raises(ConfigError, match="no such file"):
         load_experiment(tmp_path / "absent.toml")

@@ -79,6 +79,8 @@ def test_a_copy_loads_the_same_and_is_read_again_when_edited(folder):
      r"stand\.joints\.LKneeSag: must be an actuated joint outside the legs"),
     ("[ft]\n", "[ft]\nthreshold = 3\n", r"ft\.threshold: unknown key"),
     ('name = "coman"', 'name = "coman"\nname2 = "x"', r"name2: unknown key"),
+    ('name = "coman"', 'name = "coman"\nnmae = "x"',
+     r"nmae: unknown key; did you mean 'name'\? Allowed here: actuated, arms, .*torso"),
     ('name = "coman"', 'name = "coman', r"robot\.toml: not valid TOML"),
 ])
 def test_a_broken_description_names_the_file_and_the_key(folder, old, new, message):
