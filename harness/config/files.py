@@ -36,6 +36,14 @@ def _format_errors(source: str, error: ValidationError) -> str:
         message, hint = item["msg"].removeprefix("Value error, "), ""
         if item["type"] == "extra_forbidden":
             message, hint = "unknown key", _allowed_keys(item["loc"])
+        elif item["type"] in ("union_tag_invalid", "union_tag_not_found"):
+            # scenario or plant: its kind picks the section (pydantic's message
+            # would name the discriminator function)
+            kinds = ", ".join(repr(k) for k in UNION_TAGS.get(loc, ()))
+            tag = item.get("ctx", {}).get("tag")
+            where, shown = f"{loc}.kind", "" if tag is None else f" (got {tag!r})"
+            message = "unknown kind" if item["type"] == "union_tag_invalid" else "missing"
+            hint = f"; allowed: {kinds}" if kinds else ""
         lines.append(f"  {where}: {message}{shown}{hint}")
     return "\n".join(lines)
 

@@ -41,7 +41,11 @@ def test_experiment_files_exist():
         (MINIMAL + "[plant]\nphysics_dt_s = 0.003\n", "(top level)",
          "multiple of plant.physics_dt_s"),
         ('name = "t"\nmodel = "cart"\n[scenario]\nkind = "walk"\n', "model", "three_mass"),
-        ('name = "t"\n[scenario]\nkind = "fly"\n', "scenario", "walk"),
+        ('name = "t"\n[scenario]\nkind = "fly"\n', "scenario.kind",
+         "unknown kind (got 'fly'); allowed: 'walk', 'path', 'disk', 'omni'"),
+        ('name = "t"\n[scenario]\nn_steps = 3\n', "scenario.kind", "missing; allowed: 'walk'"),
+        (MINIMAL + '[plant]\nkind = "robot"\n', "plant.kind",
+         "unknown kind (got 'robot'); allowed: 'model', 'humanoid'"),
     ],
 )
 def test_bad_values_name_file_key_and_allowed(tmp_path, text, key, hint):
