@@ -8,6 +8,7 @@ the preflight checks (:mod:`harness.config.preflight`) on every trial the
 experiment can pose, so a bad file fails before any work.
 """
 
+import difflib
 import math
 import tomllib
 import types
@@ -223,6 +224,13 @@ def compose(path: Path, _seen: tuple[Path, ...] = ()) -> tuple[dict, dict[str, P
         raise ConfigError(f"{path}: {EXTENDS}: the name of a base TOML file next to it, "
                           f"e.g. \"_coman.toml\" (got {name!r})")
     base_path = path.parent / name
+    if not base_path.exists():
+        others = sorted(p.name for p in path.parent.glob("*.toml") if p.name != path.name)
+        close = difflib.get_close_matches(name, others, n=1)
+        bases = [n for n in others if n.startswith("_")]  # the base files' convention
+        raise ConfigError(f"{path}: {EXTENDS}: no file {name!r} next to it"
+                          + (f"; did you mean {close[0]!r}?" if close else ".")
+                          + (f" Base files there: {', '.join(bases)}." if bases else ""))
     if base_path.resolve() in (*_seen, path.resolve()):
         chain = " -> ".join(str(p) for p in (*_seen, path.resolve(), base_path.resolve()))
         raise ConfigError(f"{path}: {EXTENDS} comes back to a file it started from: {chain}")

@@ -84,6 +84,18 @@ def test_an_unknown_key_names_the_closest_key_and_what_its_table_allows(
     assert "Allowed here:" in line and allowed in line
 
 
+def test_an_extends_of_a_missing_file_names_the_closest_and_the_base_files(tmp_path):
+    (tmp_path / "_robot.toml").write_text('[gait]\nswing_rise = 0.4\n')
+    path = write(tmp_path, 'extends = "_robt.toml"\n' + MINIMAL)
+    with pytest.raises(ConfigError) as info:
+        load_experiment(path)
+    assert str(info.value) == (f"{path}: extends: no file '_robt.toml' next to it; did you "
+                               "mean '_robot.toml'? Base files there: _robot.toml.")
+    (tmp_path / "_robot.toml").unlink()
+    with pytest.raises(ConfigError, match=r"no file '_robt.toml' next to it\.$"):
+        load_experiment(path)
+
+
 def test_missing_and_malformed_files(tmp_path):
     with pytest.raises(ConfigError, match="no such file"):
         load_experiment(tmp_path / "absent.toml")
@@ -144,7 +156,7 @@ def test_extends_refuses_a_cycle_and_a_missing_or_odd_base(tmp_path):
     with pytest.raises(ConfigError, match="comes back"):
         load_experiment(tmp_path / "a.toml")
     path = write(tmp_path, 'extends = "_missing.toml"\n' + MINIMAL)
-    with pytest.raises(ConfigError, match="no such file"):
+    with pytest.raises(ConfigError, match="extends: no file '_missing.toml' next to it"):
         load_experiment(path)
     path = write(tmp_path, "extends = 3\n" + MINIMAL)
     with pytest.raises(ConfigError, match="extends"):
