@@ -26,6 +26,8 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
 ERRORED_EXIT_BASE = 100
 #: ... up to this many.
 ERRORED_EXIT_MAX = 25
+#: What every run directory holds from its start (``harness.run.runner``).
+RUN_FILES = ("manifest.jsonl", "experiment.toml", "resolved.json")
 
 
 def _fail(message: str, code: int = 2) -> None:
@@ -267,6 +269,9 @@ def report(
     for directory in run_dirs or []:
         if not directory.is_dir():
             _fail(f"{directory}: no such run directory")
+        if not any((directory / name).exists() for name in RUN_FILES):
+            _fail(f"{directory}: not a run directory (it has none of {', '.join(RUN_FILES)}); "
+                  "tmh run prints the directories it writes, e.g. runs/disk/<stamp>-<models>")
     if run_dirs is None and not runs.is_dir():
         _fail(f"{runs}: no runs yet; run an experiment first (tmh run experiments/tracking.toml)")
     root = Path("reports") if update_reports else out

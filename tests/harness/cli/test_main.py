@@ -35,6 +35,14 @@ def test_run_prints_the_run_directory_last(tmp_path):
         assert sum(1 for _ in reader.iter_messages(topics=["/control"])) > 50
 
 
+def test_report_refuses_a_directory_that_is_not_a_run(tmp_path):
+    (tmp_path / "notes.txt").write_text("not a run\n")
+    result = runner.invoke(app, ["report", str(tmp_path), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert f"{tmp_path}: not a run directory" in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
 def test_bad_input_exits_2_before_any_work(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "bad"\n[scenario]\nkind = "walk"\nsteps = 3\n')
