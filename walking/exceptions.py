@@ -7,6 +7,7 @@ as one of these, so callers never depend on a backend's own exception types.
 
 import difflib
 import math
+from collections.abc import Iterable
 
 
 class WalkingError(Exception):
@@ -40,10 +41,15 @@ def check_positive(**values: float) -> None:
             raise ModelDefinitionError(f"{name} must be positive and finite, got {value}")
 
 
-def unknown_key_hint(key: str, allowed: list[str]) -> str:
+def did_you_mean(name: str, options: Iterable[str]) -> str:
+    """``"; did you mean 'x'?"`` for the option closest to a mistyped ``name``, or
+    ``""`` when none is close."""
+    close = difflib.get_close_matches(name, list(options), n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def unknown_key_hint(key: str, allowed: Iterable[str]) -> str:
     """What an unknown ``key`` of a table could have been: the closest of the
     ``allowed`` keys, if one is close, then all of them (a sentence to append)."""
     allowed = sorted(allowed)
-    close = difflib.get_close_matches(key, allowed, n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
-    return f"{hint} Allowed here: {', '.join(allowed)}."
+    return f"{did_you_mean(key, allowed)} Allowed here: {', '.join(allowed)}."

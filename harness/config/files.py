@@ -8,7 +8,6 @@ the preflight checks (:mod:`harness.config.preflight`) on every trial the
 experiment can pose, so a bad file fails before any work.
 """
 
-import difflib
 import math
 import tomllib
 import types
@@ -20,7 +19,7 @@ from pydantic import BaseModel, ValidationError
 
 from harness.config import preflight
 from harness.config.schema import UNION_TAGS, ConfigError, Experiment, RobotConfig
-from walking.exceptions import unknown_key_hint
+from walking.exceptions import did_you_mean, unknown_key_hint
 
 
 def _format_errors(source: str, error: ValidationError) -> str:
@@ -65,7 +64,7 @@ def _allowed_keys(loc: tuple) -> str:
                         and part in typing.get_args(m.model_fields["kind"].annotation)]
     if len(sections) != 1:
         return ""
-    return unknown_key_hint(str(loc[-1]), list(sections[0].model_fields))
+    return unknown_key_hint(str(loc[-1]), sections[0].model_fields)
 
 
 def _models_in(annotation: Any) -> list[type[BaseModel]]:
@@ -226,10 +225,9 @@ def compose(path: Path, _seen: tuple[Path, ...] = ()) -> tuple[dict, dict[str, P
     base_path = path.parent / name
     if not base_path.exists():
         others = sorted(p.name for p in path.parent.glob("*.toml") if p.name != path.name)
-        close = difflib.get_close_matches(name, others, n=1)
         bases = [n for n in others if n.startswith("_")]  # the base files' convention
         raise ConfigError(f"{path}: {EXTENDS}: no file {name!r} next to it"
-                          + (f"; did you mean {close[0]!r}?" if close else ".")
+                          + (did_you_mean(name, others) or ".")
                           + (f" Base files there: {', '.join(bases)}." if bases else ""))
     if base_path.resolve() in (*_seen, path.resolve()):
         chain = " -> ".join(str(p) for p in (*_seen, path.resolve(), base_path.resolve()))
