@@ -148,8 +148,9 @@ def _render_first_trial(directory: Path, root: Path, video: Path) -> None:
 @app.command()
 def inspect(log: Annotated[Path, typer.Argument(
         help="A trial's log.mcap, or its trial directory.")]) -> None:
-    """Channels, message counts, time span and metadata of a log, and its trial's
-    status; exit 1 if the log is truncated, corrupt, empty or not MCAP."""
+    """A log's channels, message counts, time span, metadata and trial status.
+
+    Exit 1 if the log is truncated, corrupt, empty or not MCAP."""
     from harness.log.reader import DamagedLogError, format_inspection, inspect_log
     from harness.run.status import trial_status
 
@@ -291,8 +292,10 @@ def report(
 
 @app.command()
 def validate(files: Annotated[list[Path], typer.Argument(help="Experiment TOML files.")]) -> None:
-    """Check experiment files; exit 2 if any is invalid. A base file (its name starts
-    with ``_``, others extend it) is checked through the files that extend it."""
+    """Check experiment files; exit 2 if any is invalid.
+
+    A base file (one whose name starts with an underscore, which others extend) is
+    checked through the files that extend it."""
     bad = 0
     for path in files:
         if path.name.startswith("_"):
