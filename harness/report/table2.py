@@ -289,10 +289,11 @@ FALL_DIRECTIONS = ("forward", "backward", "left", "right")
 
 def terrain_table(run: Run | None) -> pd.DataFrame | None:
     """Per tile size and model: success rate (and its Wilson 95 % interval), mean
-    distance covered before a fall, and the failure modes of its falls (``falls``:
-    how many; the foot that carried the robot as its fall began, ``left / right /
-    both``; which way the waist leaned then; how many began with a sole on an edge,
-    a slipping foot, a joint at its torque limit)."""
+    distance covered before a fall, the trials that ended standing short of the
+    far edge (no fall, no crossing: the plan ran out first), and the failure
+    modes of its falls (``falls``: how many; the foot that carried the robot as its
+    fall began, ``left / right / both``; which way the waist leaned then; how many
+    began with a sole on an edge, a slipping foot, a joint at its torque limit)."""
     if run is None:
         return None
     rows, trials = [], {}
@@ -300,8 +301,8 @@ def terrain_table(run: Run | None) -> pd.DataFrame | None:
         tile, model = aggregate["point"].get("scenario.terrain.tile_m"), aggregate["model"]
         if model not in trials:  # each model's trials read once, not once per tile size
             trials[model] = all_trials(run, model)
-        falls = [t for t in trials[model]
-                 if t["point"].get("scenario.terrain.tile_m") == tile and t.get("fell")]
+        here = [t for t in trials[model] if t["point"].get("scenario.terrain.tile_m") == tile]
+        falls = [t for t in here if t.get("fell")]
         feet = [t.get("fall_foot") for t in falls]
         ways = [t.get("fall_direction") for t in falls]
         low, high = wilson_interval(round(aggregate["success_rate"] * aggregate["trials"]),
@@ -311,6 +312,8 @@ def terrain_table(run: Run | None) -> pd.DataFrame | None:
                "success 95 % interval": f"{low:.2f}-{high:.2f}",
                "distance_before_fall_m": aggregate.get("distance_before_fall_m_mean"),
                "falls": len(falls),
+               "ended standing": sum(not t.get("fell") and not t.get("succeeded")
+                                     for t in here),
                "fall foot (left / right / both)": " / ".join(
                    str(feet.count(side)) for side in ("left", "right", "both")),
                "fall direction (forward / backward / left / right)": " / ".join(
@@ -540,7 +543,8 @@ def write_table2_report(runs: dict[str, Run | None], out: Path) -> Path:
     blocks += _table_section(
         "Terrain per tile size",
         terrain_table(runs.get("terrain")), "tile_m",
-        "Success: the COM left the square's far edge with no fall. Each "
+        "Success: the COM left the square's far edge with no fall; a trial "
+        "that neither fell nor crossed ended standing (its plan ran out). Each "
         "fall's diagnosis, over the half second before its onset (the waist "
         "tilting past 0.14 rad): the foot that carried most of the weight, "
         "a foot carrying most of it with its centre of pressure on its "

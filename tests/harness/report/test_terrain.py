@@ -73,3 +73,28 @@ def test_the_square_s_length_is_zero_off_the_tiles():
         assert terrain.square_size(SimpleNamespace(resolved=resolved)) == 0.0
     assert terrain.square_size(SimpleNamespace(
         resolved={"scenario": {"terrain": {"size_m": 4.0}}})) == 4.0
+
+
+def test_table2_s_terrain_table_counts_falls_crossings_and_trials_that_ended_standing(
+        monkeypatch):
+    from harness.report import table2
+
+    trials = [trial(0.1, 1.0, True) | {"fall_foot": "left", "fall_direction": "left",
+                                       "fall_edge_contact": True},
+              trial(0.1, 4.0, False, True),
+              trial(0.1, 3.8, False),  # the plan ran out before the far edge
+              trial(0.2, 2.0, True) | {"fall_foot": "both", "fall_direction": "backward",
+                                       "fall_slip": True}]
+    monkeypatch.setattr(table2, "all_trials", lambda run, model: trials)
+    run = SimpleNamespace(metrics={"aggregates": [
+        {"point": {"scenario.terrain.tile_m": 0.1}, "model": "lipm", "trials": 3,
+         "success_rate": 1 / 3, "distance_before_fall_m_mean": 8.8 / 3},
+        {"point": {"scenario.terrain.tile_m": 0.2}, "model": "lipm", "trials": 1,
+         "success_rate": 0.0, "distance_before_fall_m_mean": 2.0}]})
+    table = table2.terrain_table(run).set_index("tile_m")
+    assert table.loc[0.1, "falls"] == 1 and table.loc[0.1, "ended standing"] == 1
+    assert table.loc[0.2, "falls"] == 1 and table.loc[0.2, "ended standing"] == 0
+    assert table.loc[0.1, "fall foot (left / right / both)"] == "1 / 0 / 0"
+    assert table.loc[0.2, "fall direction (forward / backward / left / right)"] == "0 / 1 / 0 / 0"
+    assert table.loc[0.1, "edge contact"] == 1 and table.loc[0.1, "slip"] == 0
+    assert table.loc[0.2, "slip"] == 1
