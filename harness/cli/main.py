@@ -337,7 +337,7 @@ def bench(
     set_: Annotated[list[str], typer.Option("--set", help="Override KEY=VALUE.")] = [],  # noqa: B006
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
     seconds: Annotated[float, typer.Option(
-        min=0.5, help="humanoid: about how long a walk to time [simulated s].")] = 10.0,
+        min=0.5, help="humanoid: about how long a walk to time, in simulated seconds.")] = 10.0,
     repeats: Annotated[int, typer.Option(
         min=1, help="recording: pairs of trials (off, on) to time.")] = 5,
 ) -> None:

@@ -81,3 +81,19 @@ def test_a_run_keeps_the_bases_its_experiment_extends(tmp_path):
     assert (directory / "_short.toml").read_text() == (tmp_path / "_short.toml").read_text()
     again = runner.invoke(app, ["validate", str(directory / "experiment.toml")])
     assert again.exit_code == 0, again.output
+
+
+def test_no_help_text_holds_brackets_that_rich_would_swallow():
+    """Typer renders help through rich, which reads ``[word]`` as markup and drops it
+    (a unit in brackets vanished from ``tmh bench --help``)."""
+    import re
+
+    import typer.main
+
+    group = typer.main.get_command(app)
+    texts = [(name, command.help or "") for name, command in group.commands.items()]
+    texts += [(f"{name} {param.name}", getattr(param, "help", None) or "")
+              for name, command in group.commands.items() for param in command.params]
+    swallowed = [(where, text) for where, text in texts
+                 if re.search(r"(?<!\\)\[[a-zA-Z][^\]]*\]", text)]
+    assert swallowed == []
