@@ -24,11 +24,12 @@ from pathlib import Path
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from terrain_variant import ROOT, seeds
+from terrain_variant import ROOT, hazard_ratio, seeds
 
 from harness.config.files import load_experiment
-from harness.report.hazard import square_fall_rate, stratified_rate_ratio_test
-from harness.report.runs import Run, all_trials
+from harness.report.hazard import square_fall_rate
+from harness.report.runs import Run
+from harness.report.terrain import terrain_trials
 from harness.run.runner import run_experiments
 
 MODELS = ("lipm", "three_mass", "three_mass_prescribed")
@@ -46,18 +47,13 @@ def set_rows(trials: dict[str, list[dict]], seed_list: list[int], tiles: list[fl
     crossings, and (but the LIPM's) its ratio to the LIPM's with the p-value."""
     chosen = {m: [t for t in trials[m] if t["point"]["seed"] in set(seed_list)]
               for m in MODELS}
-    base = square_fall_rate(chosen["lipm"], size)
     rows = []
     for model in MODELS:
         rate = square_fall_rate(chosen[model], size)
         row = {"model": model, "rate": rate, "trials": len(chosen[model]),
                "crossed": sum(bool(t.get("succeeded")) for t in chosen[model])}
         if model != "lipm":
-            strata = [tuple(square_fall_rate(
-                [t for t in chosen[m] if t["point"]["scenario.terrain.tile_m"] == tile], size)
-                for m in ("lipm", model)) for tile in tiles]
-            row["ratio"] = rate.rate / base.rate
-            row["p"] = stratified_rate_ratio_test(strata)
+            row["ratio"], row["p"] = hazard_ratio(chosen["lipm"], chosen[model], tiles, size)
         rows.append(row)
     return rows
 
@@ -102,8 +98,7 @@ def main() -> None:
     exp, data = load_experiment(path, overrides)
     size = float(exp.scenario.terrain.size_m)
     run = Run.load(run_experiments([(exp, data, path.read_text())], args.out)[0])
-    trials = {m: [t for t in all_trials(run, m) if "distance_before_fall_m" in t]
-              for m in MODELS}
+    trials = terrain_trials(run, MODELS)
     table = [(label, set_rows(trials, seeds(text), tiles, size)) for label, text in SETS]
     print(f"terrain.toml as it is, falls per metre inside the {size:g} m square "
           f"(95 % interval), crossings; each three-mass model against the LIPM "

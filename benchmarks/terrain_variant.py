@@ -31,8 +31,8 @@ from pathlib import Path
 from harness.config.files import load_experiment
 from harness.report.hazard import square_fall_rate, stratified_rate_ratio_test
 from harness.report.plots import plot_survival
-from harness.report.runs import Run, all_trials
-from harness.report.terrain import curves_of
+from harness.report.runs import Run
+from harness.report.terrain import curves_of, terrain_trials
 from harness.run.runner import run_experiments
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,6 +50,18 @@ def seeds(text: str) -> list[int]:
     return [int(v) for v in text.split(",")]
 
 
+def hazard_ratio(a: list[dict], b: list[dict], tiles: list[float], size: float
+                 ) -> tuple[float, float]:
+    """Trials ``b``'s hazard in a square ``size`` long over trials ``a``'s, and the
+    exact test of the two, stratified by tile size."""
+    strata = [tuple(square_fall_rate([t for t in arm
+                                      if t["point"].get("scenario.terrain.tile_m") == tile],
+                                     size) for arm in (a, b))
+              for tile in tiles]
+    ra, rb = square_fall_rate(a, size), square_fall_rate(b, size)
+    return rb.rate / ra.rate, stratified_rate_ratio_test(strata)
+
+
 def compare(seed_list: list[int], models: list[str], out: Path, overrides: list[str]
             ) -> None:
     """Run terrain.toml on ``seed_list`` as it is and with ``overrides`` (under
@@ -62,17 +74,10 @@ def compare(seed_list: list[int], models: list[str], out: Path, overrides: list[
     runs = [Run.load(d) for d in run_experiments(
         [(*load_experiment(path, common + extra), path.read_text())
          for extra in ([], overrides)], out)]
-    trials = [{model: [t for t in all_trials(run, model) if "distance_before_fall_m" in t]
-               for model in models} for run in runs]
+    trials = [terrain_trials(run, models) for run in runs]
 
     def ratio(a: list[dict], b: list[dict]) -> str:
-        """b's hazard over a's, and the exact test stratified by tile size."""
-        strata = [tuple(square_fall_rate([t for t in arm
-                                          if t["point"].get("scenario.terrain.tile_m") == tile],
-                                         size) for arm in (a, b))
-                  for tile in tiles]
-        ra, rb = square_fall_rate(a, size), square_fall_rate(b, size)
-        return f"{rb.rate / ra.rate:.2f}, {stratified_rate_ratio_test(strata):.2g}"
+        return "{:.2f}, {:.2g}".format(*hazard_ratio(a, b, tiles, size))
 
     print(f"terrain.toml, seeds {seed_list[0]}-{seed_list[-1]} ({len(seed_list)}), "
           f"{' '.join(overrides)} against the defaults")
