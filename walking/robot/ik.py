@@ -7,13 +7,36 @@ standing pose. The waist is upright at its target heading, or tilted by a
 a gain times the measured tilt, so the legs turn the trunk back upright. A target
 out of reach or beyond a joint limit is clipped and reported, never raised, so a
 trial can log it.
+
+Two paths give the same joint targets to the last bit: the numpy glue around the
+closed form (:func:`numpy_joint_targets_of`, the reference) and the same
+operations compiled as one loop (:mod:`walking.robot.ik_kernel`, numba), about ten
+times faster on a cycle's few targets. :func:`joint_targets_of` takes the compiled
+one where it is the numpy one's bit for bit on this machine: it compares them on
+:data:`CHECK_CYCLES` random cycles of the robot before its first use, and keeps
+numpy where they differ (a CPU or BLAS that rounds small products in another
+order), where numba is missing, or where the environment sets
+``TMH_COMPILED=0``. :func:`ik_path` says which one runs.
 """
+
+import logging
+import os
 
 import numpy as np
 
 from walking.robot.command import PoseTargets
-from walking.robot.kinematics import RobotKinematics, rotations, solve_targets
-from walking.robot.rotations import rot_x, rot_y
+from walking.robot.kinematics import (
+    RobotKinematics,
+    leg_fk,
+    rotations,
+    solve_targets,
+    standing_pose,
+)
+from walking.robot.rotations import rot_x, rot_y, rot_z
+
+#: Random cycles on which the compiled IK must equal the numpy path before it is used.
+CHECK_CYCLES = 300
+_LOG = logging.getLogger(__name__)
 
 
 def roll_pitch(rotation: np.ndarray) -> tuple[float, float]:
@@ -46,10 +69,84 @@ def joint_targets(kin: RobotKinematics, targets: PoseTargets, base: np.ndarray,
 def joint_targets_of(kin: RobotKinematics,
                      poses: list[tuple[PoseTargets, tuple[float, float]]], base: np.ndarray
                      ) -> list[tuple[np.ndarray, bool]]:
-    """:func:`joint_targets` of several sets of targets, each with its waist tilt,
-    bit for bit, in one batched solve (one call of the closed form's numpy glue
-    instead of one per set): per set, the joint targets (k, n_joints) [rad] and
-    whether all were exact."""
+    """:func:`joint_targets` of several sets of targets, each with its waist tilt:
+    per set, the joint targets (k, n_joints) [rad] and whether all were exact.
+    Compiled where that is bit for bit the numpy path (module docstring)."""
+    compiled = _compiled(kin)
+    if compiled is None:
+        return numpy_joint_targets_of(kin, poses, base)
+    kernel, table, indices = compiled
+    base = np.ascontiguousarray(base, dtype=float)
+    return [kernel(np.asarray(t.waist, dtype=float), np.asarray(t.waist_yaw, dtype=float),
+                   np.asarray(t.ankles, dtype=float), np.asarray(t.foot_yaws, dtype=float),
+                   float(roll), float(pitch), base, table, indices)
+            for t, (roll, pitch) in poses]
+
+
+def ik_path(kin: RobotKinematics) -> str:
+    """Which path :func:`joint_targets_of` takes for ``kin``'s robot here:
+    ``"compiled"`` or ``"numpy"``."""
+    return "numpy" if _compiled(kin) is None else "compiled"
+
+
+_COMPILED: dict[int, tuple] = {}
+
+
+def _compiled(kin: RobotKinematics) -> tuple | None:
+    """The compiled IK with ``kin``'s leg tables, or None for the numpy path
+    (decided once per robot and process)."""
+    found = _COMPILED.get(id(kin))
+    if found is not None and found[0] is kin:
+        return found[1]
+    use = None
+    if os.environ.get("TMH_COMPILED", "1") != "0":
+        try:
+            from walking.robot.ik_kernel import joint_targets_kernel, leg_table
+        except ImportError as error:  # numba missing or broken
+            _LOG.info("compiled IK unavailable (%s): the numpy path runs", error)
+        else:
+            use = (joint_targets_kernel, *leg_table(kin.legs))
+            if not _same_as_numpy(kin, use):
+                _LOG.warning("the compiled IK rounds differently from numpy on this "
+                             "machine: the numpy path runs")
+                use = None
+    if len(_COMPILED) > 64:
+        _COMPILED.clear()
+    _COMPILED[id(kin)] = (kin, use)  # the kinematics: its id stays its own
+    return use
+
+
+def _same_as_numpy(kin: RobotKinematics, compiled: tuple) -> bool:
+    """Whether the compiled IK gives the numpy path's joint targets and flags to the
+    last bit on :data:`CHECK_CYCLES` random cycles about the standing pose (one
+    and three substeps, targets near and beyond reach)."""
+    kernel, table, indices = compiled
+    rng = np.random.default_rng(13)
+    stand = standing_pose(kin)
+    feet = np.array([leg_fk(g, stand[g.indices])[0] for g in kin.legs])  # waist frame
+    for n in range(CHECK_CYCLES):
+        k, spread = 1 + 2 * (n % 2), (0.02, 0.12)[n % 3 == 0]
+        yaw = rng.uniform(-np.pi, np.pi, k)
+        waist = rng.uniform(-1.0, 1.0, (k, 3))
+        ankles = np.array([w + (feet + rng.normal(0.0, spread, (2, 3))) @ rot_z(a).T
+                           for w, a in zip(waist, yaw, strict=True)])
+        targets = PoseTargets(np.zeros(k), waist, yaw, ankles,
+                              yaw[:, None] + rng.uniform(-0.3, 0.3, (k, 2)), ankles,
+                              np.zeros((k, 2)), np.zeros(k, dtype=bool), np.zeros(k, dtype=int))
+        roll, pitch = rng.uniform(-0.15, 0.15, 2)
+        q, exact = numpy_joint_targets_of(kin, [(targets, (roll, pitch))], stand)[0]
+        q_c, exact_c = kernel(waist, yaw, ankles, targets.foot_yaws, float(roll), float(pitch),
+                              stand, table, indices)
+        if q.tobytes() != q_c.tobytes() or exact != exact_c:
+            return False
+    return True
+
+
+def numpy_joint_targets_of(kin: RobotKinematics,
+                           poses: list[tuple[PoseTargets, tuple[float, float]]],
+                           base: np.ndarray) -> list[tuple[np.ndarray, bool]]:
+    """:func:`joint_targets_of` with numpy, the reference: all sets in one batched
+    solve (one call of the closed form's numpy glue instead of one per set)."""
     sizes = [targets.times.size for targets, _ in poses]
     tilts = [rot_y(tilt[1]) @ rot_x(tilt[0]) for _, tilt in poses]
     yaws = np.concatenate([targets.waist_yaw for targets, _ in poses])

@@ -1,0 +1,156 @@
+"""The IK stage of a control cycle as one compiled loop (numba), bit for bit.
+
+:func:`walking.robot.ik.joint_targets_of` turns waist and feet targets into joint
+targets with numpy glue around the closed form
+(:func:`walking.robot.kinematics.solve_targets`): for the four targets of a cycle
+that glue, not the arithmetic, is most of its cost. :func:`joint_targets_kernel`
+does the same operations in the same order as one loop over the substeps, so that
+its results are the numpy path's to the last bit: libm's ``sin``, ``acos`` and
+``atan2`` are the same from numba as from numpy, elementwise operations round
+alike, and each small product is rounded as NumPy rounds it on this host class
+(x86-64 with FMA, AVX-512; ``docs/speed.md``, "Is a compiled path worth it?"):
+
+- a 3 x 3 matrix product adds each row's three products in order with fused
+  multiply-adds (:func:`_product`);
+- a 3 x 3 transposed matrix times a vector, and a vector's dot with itself, are
+  plain sums in order.
+
+Those orders are NumPy's and OpenBLAS's run-time choices on this CPU, not a
+promise: :mod:`walking.robot.ik` checks them against the numpy path on random
+cycles before it uses the kernel, and keeps the numpy path where they differ
+(another CPU, another BLAS kernel) or numba is missing. No fast-math anywhere.
+
+numba compiles this module's functions on their first call (a few seconds, once
+per machine: ``cache=True`` keeps the machine code in ``__pycache__``); importing
+this module imports numba (about 0.3 s), which is why :mod:`walking.robot.ik`
+imports it on first use only.
+"""
+
+import math
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
+
+
+@intrinsic
+def _fma(typingctx, a, b, c):
+    """``a * b + c`` rounded once (LLVM's ``llvm.fma.f64``: the CPU's instruction,
+    or a correctly rounded fallback where it has none)."""
+    def codegen(context, builder, signature, args):
+        double = args[0].type
+        f = builder.module.declare_intrinsic(
+            "llvm.fma", [double], ir.FunctionType(double, [double] * 3))
+        return builder.call(f, args)
+    return types.float64(types.float64, types.float64, types.float64), codegen
+
+
+@njit(cache=True)
+def _product(A, B):
+    """A @ B of two 3 x 3 matrices as NumPy rounds it here: each row's products
+    added in order with one rounding each (fma)."""
+    C = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            C[i, j] = _fma(A[i, 2], B[2, j], _fma(A[i, 1], B[1, j], A[i, 0] * B[0, j]))
+    return C
+
+
+@njit(cache=True)
+def _rotation(axis, a):
+    """``walking.robot.rotations.rot_x`` (0), ``rot_y`` (1) or ``rot_z`` (2) of ``a`` [rad]."""
+    c, s = math.cos(a), math.sin(a)
+    R = np.zeros((3, 3))
+    if axis == 0:
+        R[0, 0], R[1, 1], R[2, 2], R[1, 2], R[2, 1] = 1.0, c, c, -s, s
+    elif axis == 1:
+        R[1, 1], R[0, 0], R[2, 2], R[2, 0], R[0, 2] = 1.0, c, c, -s, s
+    else:
+        R[2, 2], R[0, 0], R[1, 1], R[0, 1], R[1, 0] = 1.0, c, c, -s, s
+    return R
+
+
+@njit(cache=True)
+def _solve_leg(hip, signs, low, high, thigh, shank, ankle, R_f, q, indices):
+    """The closed form of :func:`walking.robot.kinematics.solve_targets` for one
+    target: the ankle (3,) and foot rotation (3, 3) in the waist frame; the leg's
+    clipped angles are written into ``q`` at ``indices`` (6,). Returns whether the
+    target was reached exactly (within reach, no joint clipped)."""
+    d0, d1, d2 = hip[0] - ankle[0], hip[1] - ankle[1], hip[2] - ankle[2]
+    # the hip in the foot frame: R_f.T @ d, plain sums
+    x = R_f[0, 0] * d0 + R_f[1, 0] * d1 + R_f[2, 0] * d2
+    y = R_f[0, 1] * d0 + R_f[1, 1] * d1 + R_f[2, 1] * d2
+    z = R_f[0, 2] * d0 + R_f[1, 2] * d1 + R_f[2, 2] * d2
+    t, s = thigh, shank
+    cos_knee = (x * x + y * y + z * z - t * t - s * s) / (2.0 * t * s)
+    exact = -1.0 <= cos_knee <= 1.0
+    q4 = math.acos(min(max(cos_knee, -1.0), 1.0))
+    vx, vz = -t * math.sin(q4), s + t * math.cos(q4)
+    sin_roll = y / vz
+    exact = exact and abs(sin_roll) <= 1.0
+    q5 = math.asin(min(max(sin_roll, -1.0), 1.0))
+    q6 = math.atan2(vx, vz * math.cos(q5)) - math.atan2(x, z)
+    R = _product(_product(_product(R_f, _rotation(1, -q6)), _rotation(0, -q5)),
+                 _rotation(1, -q4))
+    chain = (math.atan2(R[0, 2], R[2, 2]), math.asin(min(max(-R[1, 2], -1.0), 1.0)),
+             math.atan2(R[1, 0], R[1, 1]), q4, q5, q6)
+    for j in range(6):
+        a = ((chain[j] + math.pi) % (2.0 * math.pi) - math.pi) * signs[j]
+        b = min(max(a, low[j]), high[j])
+        exact = exact and b == a
+        q[indices[j]] = b
+    return exact
+
+
+@njit("Tuple((float64[:, ::1], boolean))(float64[:, :], float64[:], float64[:, :, :], "
+      "float64[:, :], float64, float64, float64[::1], float64[:, ::1], int64[:, ::1])",
+      cache=True)
+def joint_targets_kernel(waist, waist_yaw, ankles, foot_yaws, roll, pitch, base, legs,
+                         indices):
+    """:func:`walking.robot.ik.joint_targets` of one set of targets, compiled.
+
+    Args:
+        waist: Waist origins (k, 3) [m], plan frame.
+        waist_yaw: Waist headings (k,) [rad].
+        ankles: Ankle centres (k, 2, 3) [m] (left, right).
+        foot_yaws: Foot headings (k, 2) [rad].
+        roll, pitch: The waist's tilt reference [rad].
+        base: The joint vector the legs' angles are written into (n,) [rad].
+        legs: Per leg (2, 23): hip centre (3) [m], signs (6), lower and upper
+            limits (6 each) [rad], thigh and shank [m] (:func:`leg_table`).
+        indices: Per leg its joints' places in the joint vector (2, 6).
+
+    Returns:
+        Joint targets (k, n) [rad] and whether every target was reached exactly.
+    """
+    k = waist_yaw.shape[0]
+    q = np.empty((k, base.shape[0]))
+    exact = True
+    tilt = _product(_rotation(1, pitch), _rotation(0, roll))
+    d = np.empty(3)
+    for j in range(k):
+        R_w = _product(_rotation(2, waist_yaw[j]), tilt)
+        R_wT = R_w.T
+        q[j] = base
+        for i in range(2):
+            for r in range(3):
+                d[r] = ankles[j, i, r] - waist[j, r]
+            relative = np.empty(3)
+            for r in range(3):  # R_w.T @ d: a transposed view, plain sums
+                relative[r] = R_wT[r, 0] * d[0] + R_wT[r, 1] * d[1] + R_wT[r, 2] * d[2]
+            R_f = _product(R_wT, _rotation(2, foot_yaws[j, i]))
+            g = legs[i]
+            exact = _solve_leg(g[0:3], g[3:9], g[9:15], g[15:21], g[21], g[22], relative,
+                               R_f, q[j], indices[i]) and exact
+    return q, exact
+
+
+def leg_table(legs) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's leg arrays of (left, right) :class:`LegGeometry`: (2, 23) and
+    the joint indices (2, 6) (see :func:`joint_targets_kernel`)."""
+    table = np.zeros((len(legs), 23))
+    for i, g in enumerate(legs):
+        table[i, :21] = np.concatenate([g.hip, g.signs, g.lower, g.upper])
+        table[i, 21:23] = g.thigh, g.shank
+    return table, np.array([g.indices for g in legs], dtype=np.int64)
