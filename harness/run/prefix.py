@@ -81,9 +81,9 @@ class Prefix:
 
 def _copied(rig: Any, obs: Any, log: ControlLog, memo: dict | None = None) -> tuple:
     """Deep copies of a rig, its observation and its log, sharing what is immutable
-    or cannot be copied (the robot description, the MuJoCo spec)."""
+    or cannot be copied (the robot description and its kinematics, the MuJoCo spec)."""
     memo = dict(memo or {})
-    for shared in (rig.setup.description, rig.setup.spec):
+    for shared in (rig.setup.description, rig.setup.kinematics, rig.setup.spec):
         memo[id(shared)] = shared
     return copy.deepcopy((rig, obs, log), memo)
 

@@ -90,11 +90,14 @@ def ik_path(kin: RobotKinematics) -> str:
 
 
 _COMPILED: dict[int, tuple] = {}
+#: Per robot's leg tables (their bytes): whether the compiled IK passed the check.
+_CHECKED: dict[bytes, bool] = {}
 
 
 def _compiled(kin: RobotKinematics) -> tuple | None:
     """The compiled IK with ``kin``'s leg tables, or None for the numpy path
-    (decided once per robot and process)."""
+    (checked once per robot and process: a trial resumed from a kept past has a
+    copy of its robot's kinematics, with the same legs)."""
     found = _COMPILED.get(id(kin))
     if found is not None and found[0] is kin:
         return found[1]
@@ -106,9 +109,13 @@ def _compiled(kin: RobotKinematics) -> tuple | None:
             _LOG.info("compiled IK unavailable (%s): the numpy path runs", error)
         else:
             use = (joint_targets_kernel, *leg_table(kin.legs))
-            if not _same_as_numpy(kin, use):
-                _LOG.warning("the compiled IK rounds differently from numpy on this "
-                             "machine: the numpy path runs")
+            key = use[1].tobytes() + use[2].tobytes()
+            if key not in _CHECKED:
+                _CHECKED[key] = _same_as_numpy(kin, use)
+                if not _CHECKED[key]:
+                    _LOG.warning("the compiled IK rounds differently from numpy on this "
+                                 "machine: the numpy path runs")
+            if not _CHECKED[key]:
                 use = None
     if len(_COMPILED) > 64:
         _COMPILED.clear()

@@ -53,6 +53,19 @@ def test_the_numpy_path_runs_when_the_environment_says_so(monkeypatch):
     assert ik_path(KIN) == "numpy"
 
 
+def test_a_copy_of_the_robot_is_not_checked_again(monkeypatch):
+    """A trial resumed from a kept past has a deep copy of its kinematics."""
+    pytest.importorskip("numba")
+    import copy
+    checks = []
+    monkeypatch.setattr(ik, "_same_as_numpy", lambda kin, compiled: checks.append(1) or True)
+    monkeypatch.setattr(ik, "_COMPILED", {})
+    monkeypatch.setattr(ik, "_CHECKED", {})
+    copied = copy.deepcopy(KIN, {id(KIN.description): KIN.description})
+    assert copied is not KIN and ik_path(KIN) == ik_path(copied) == "compiled"
+    assert len(checks) == 1
+
+
 def test_a_kernel_that_rounds_otherwise_is_not_used(monkeypatch):
     """The check before first use compares bits: a kernel off in the last bit of
     one angle is refused, and the numpy path runs."""
@@ -68,5 +81,6 @@ def test_a_kernel_that_rounds_otherwise_is_not_used(monkeypatch):
 
     monkeypatch.setattr(ik_kernel, "joint_targets_kernel", off_by_a_bit)
     monkeypatch.setattr(ik, "_COMPILED", {})
+    monkeypatch.setattr(ik, "_CHECKED", {})
     monkeypatch.delenv("TMH_COMPILED", raising=False)
     assert ik_path(KIN) == "numpy"
