@@ -5,10 +5,13 @@ targets with numpy glue around the closed form
 (:func:`walking.robot.kinematics.solve_targets`): for the four targets of a cycle
 that glue, not the arithmetic, is most of its cost. :func:`joint_targets_kernel`
 does the same operations in the same order as one loop over the substeps, so that
-its results are the numpy path's to the last bit: libm's ``sin``, ``acos`` and
-``atan2`` are the same from numba as from numpy, elementwise operations round
-alike, and each small product is rounded as NumPy rounds it on this host class
-(x86-64 with FMA, AVX-512; ``docs/speed.md``, "Is a compiled path worth it?"):
+its results are the numpy path's to the last bit: the closed form calls libm's
+``acos``, ``asin`` and ``atan2`` through Python's ``math``, as numba does (NumPy's
+own ``np.arctan2`` and ``np.arcsin`` are not libm's on this host, which is why
+:func:`walking.robot.ik.roll_pitch` stays outside), ``cos`` and ``sin`` are libm's
+either way, elementwise operations round alike, and each small product is rounded
+as NumPy rounds it on this host class (x86-64 with FMA, AVX-512; ``docs/speed.md``,
+"Is a compiled path worth it?" and "The first compiled stage"):
 
 - a 3 x 3 matrix product adds each row's three products in order with fused
   multiply-adds (:func:`_product`);
@@ -20,10 +23,10 @@ promise: :mod:`walking.robot.ik` checks them against the numpy path on random
 cycles before it uses the kernel, and keeps the numpy path where they differ
 (another CPU, another BLAS kernel) or numba is missing. No fast-math anywhere.
 
-numba compiles this module's functions on their first call (a few seconds, once
-per machine: ``cache=True`` keeps the machine code in ``__pycache__``); importing
-this module imports numba (about 0.3 s), which is why :mod:`walking.robot.ik`
-imports it on first use only.
+numba compiles :func:`joint_targets_kernel` when this module is imported (about 7 s
+the first time on a machine; ``cache=True`` keeps the machine code in
+``__pycache__``, and later imports take 0.3-0.6 s, numba's own included), which is
+why :mod:`walking.robot.ik` imports it on first use only.
 """
 
 import math
