@@ -29,7 +29,10 @@ over the targets, the same operations in the same order, no fast-math:
 - **how fast?** The median time of one call for 4 targets (a control cycle's) and
   for 64, each path;
 - **what it costs:** numba's import time and the first call's compile time (per
-  worker process, without numba's on-disk cache).
+  worker process, without numba's on-disk cache);
+- **what a kernel cannot reproduce:** NumPy's own float64 transcendental
+  functions (``np.arctan2``, ``np.arcsin``, ``np.exp``, ...) against libm's,
+  which numba calls: the share of random arguments each gives bit for bit.
 
 numba is not a dependency of tmh: install it into the environment first
 (``pip install numba``; with llvmlite about 210 MB installed). Run from the
@@ -241,7 +244,7 @@ def compare_stage(stage, legs, samples: int) -> None:
     the targets' and the plan's set, one substep each) compiled against numpy, on
     random waist and feet targets about the standing pose."""
     from walking.robot.command import PoseTargets
-    from walking.robot.ik import joint_targets_of
+    from walking.robot.ik import numpy_joint_targets_of  # the numpy glue, never the kernel
     from walking.robot.kinematics import standing_pose
 
     kin = kinematics(load_description())
@@ -276,17 +279,46 @@ def compare_stage(stage, legs, samples: int) -> None:
     same = 0
     for _ in range(samples // 10):
         sets = case()
-        ours = joint_targets_of(kin, sets, stand)
+        ours = numpy_joint_targets_of(kin, sets, stand)
         q, exact = stage(*arrays(sets))
         same += all(np.array_equal(o[0][0], q[k]) and o[1] == exact[k]
                     for k, o in enumerate(ours))
     sets = case()
     prepared = arrays(sets)
-    glue = per_call_us(partial(joint_targets_of, kin, sets, stand), 4000)
+    glue = per_call_us(partial(numpy_joint_targets_of, kin, sets, stand), 4000)
     loop = per_call_us(partial(stage, *prepared), 4000)
     print(f"the cycle's whole IK stage (walking.robot.ik.joint_targets_of, two sets of one "
           f"substep): {same} of {samples // 10} random cycles bit for bit; numpy glue "
           f"{glue:.1f} us, numba {loop:.1f} us ({glue / loop:.0f}x)")
+
+
+#: NumPy's functions the control cycle calls, with libm's (Python's ``math``, which
+#: numba calls too) and the samples' range.
+TRANSCENDENTALS = (
+    ("sin", np.sin, math.sin, (-4.0, 4.0)), ("cos", np.cos, math.cos, (-4.0, 4.0)),
+    ("sqrt", np.sqrt, math.sqrt, (0.0, 10.0)), ("arcsin", np.arcsin, math.asin, (-1.0, 1.0)),
+    ("arccos", np.arccos, math.acos, (-1.0, 1.0)), ("arctan2", np.arctan2, math.atan2, None),
+    ("exp", np.exp, math.exp, (-5.0, 5.0)), ("tanh", np.tanh, math.tanh, (-3.0, 3.0)),
+)
+
+
+def numpy_against_libm(samples: int) -> None:
+    """The share of random arguments on which NumPy's float64 function gives libm's
+    result to the last bit, on arrays of ``samples`` and on NumPy scalars: where
+    NumPy runs SIMD code of its own (AVX-512), a compiled kernel cannot give its
+    results, and the numpy call must stay (or the kernel be split around it)."""
+    rng = np.random.default_rng(5)
+    print("NumPy's float64 functions against libm's (math.*, what numba calls), the share "
+          f"of {samples} random arguments bit for bit (an array / NumPy scalars):")
+    for name, ours, libm, span in TRANSCENDENTALS:
+        args = ((rng.normal(size=samples), rng.normal(size=samples)) if span is None
+                else (rng.uniform(*span, samples),))
+        expected = np.array([libm(*a) for a in zip(*args, strict=True)])
+        array = np.mean(ours(*args) == expected)
+        n = min(samples, 5000)
+        scalar = np.mean([float(ours(*(np.float64(a[i]) for a in args))) == expected[i]
+                          for i in range(n)])
+        print(f"  {name:<8} {100 * array:6.2f} / {100 * scalar:6.2f} %")
 
 
 def per_call_us(call, repeats: int) -> float:
@@ -378,6 +410,7 @@ def main() -> int:
               f"{np.abs(ours[0] - theirs[0]).max():.2g} rad; flags "
               f"{'the same' if flags else 'differ'}")
     compare_stage(stage, legs, args.samples)
+    numpy_against_libm(args.samples)
     for n in (4, 64):
         chosen, ankles, feet = targets(legs, n, np.random.default_rng(2))
         prepared = leg_arrays(chosen)
