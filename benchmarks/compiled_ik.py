@@ -23,9 +23,10 @@ over the targets, the same operations in the same order, no fast-math:
   reproduced by hand;
 - **the whole IK stage of a cycle,** :func:`walking.robot.ik.joint_targets_of`
   (the targets' and the plan's sets, one substep each: the waist's rotation, the
-  feet in the waist frame, both legs, the joint vector), compiled the same way,
-  on random waist and feet targets about the standing pose: how many cycles are
-  identical to the last bit, and the time of one call each way;
+  feet in the waist frame, both legs, the joint vector), the shipped kernel
+  (:mod:`walking.robot.ik_kernel`) against the numpy glue, on random waist and
+  feet targets about the standing pose: how many cycles are identical to the last
+  bit, and the time of one call each way;
 - **how fast?** The median time of one call for 4 targets (a control cycle's) and
   for 64, each path;
 - **what it costs:** numba's import time and the first call's compile time (per
@@ -34,14 +35,14 @@ over the targets, the same operations in the same order, no fast-math:
   functions (``np.arctan2``, ``np.arcsin``, ``np.exp``, ...) against libm's,
   which numba calls: the share of random arguments each gives bit for bit.
 
-numba is not a dependency of tmh: install it into the environment first
-(``pip install numba``; with llvmlite about 210 MB installed). Run from the
-repository root (about 10 s):
+numba is an optional dependency of tmh: install it first (``pip install -e
+".[compiled]"``; with llvmlite about 210 MB installed). Run from the repository
+root (about 10 s):
 
     python benchmarks/compiled_ik.py [--samples 20000]
 
-``docs/speed.md`` ("Is a compiled path worth it?") has the figures and what they
-mean for the issue's 25x.
+``docs/speed.md`` ("Is a compiled path worth it?", "The first compiled stage")
+has the figures and what they mean for the issue's 25x.
 """
 
 import argparse
@@ -60,20 +61,11 @@ from walking.robot.kinematics import kinematics, leg_fk, solve_targets
 def kernels(numba):
     """The numba functions: the recipes of NumPy's 3 x 3 products and the IK of
     :func:`solve_targets` as one loop over the targets (``fused``: its 3 x 3
-    products with NumPy's rounding on this host, else plain sums of products)."""
-    from llvmlite import ir
-    from numba import types
-    from numba.extending import intrinsic
-
-    @intrinsic
-    def fma(typingctx, a, b, c):
-        """``a * b + c`` rounded once (LLVM's ``llvm.fma.f64``)."""
-        def codegen(context, builder, signature, args):
-            double = args[0].type
-            f = builder.module.declare_intrinsic(
-                "llvm.fma", [double], ir.FunctionType(double, [double] * 3))
-            return builder.call(f, args)
-        return types.float64(types.float64, types.float64, types.float64), codegen
+    products with NumPy's rounding on this host, else plain sums of products).
+    They use the shipped kernel's fma and rotations
+    (:mod:`walking.robot.ik_kernel`), whose IK stage :func:`compare_stage` measures."""
+    from walking.robot.ik_kernel import _fma as fma
+    from walking.robot.ik_kernel import _rotation as rot
 
     @numba.njit
     def product(A, B, fused):
@@ -105,18 +97,6 @@ def kernels(numba):
                 blas = blas and fused == y[k, i]
             out[k, 1], out[k, 2] = plain, blas
         return out
-
-    @numba.njit
-    def rot(axis, a):
-        c, s = math.cos(a), math.sin(a)
-        R = np.zeros((3, 3))
-        if axis == 0:
-            R[0, 0], R[1, 1], R[2, 2], R[1, 2], R[2, 1] = 1.0, c, c, -s, s
-        elif axis == 1:
-            R[1, 1], R[0, 0], R[2, 2], R[2, 0], R[0, 2] = 1.0, c, c, -s, s
-        else:
-            R[2, 2], R[0, 0], R[1, 1], R[0, 1], R[1, 0] = 1.0, c, c, -s, s
-        return R
 
     @numba.njit
     def solve(hips, signs, low, high, thigh, shank, ankles, feet, fused):
@@ -181,41 +161,11 @@ def kernels(numba):
         return out
 
     @numba.njit
-    def stage(yaws, tilts, waist, ankles, foot_yaws, base, indices, hips, signs, low, high,
-              thigh, shank):
-        """:func:`walking.robot.ik.joint_targets_of` for sets of one substep each:
-        the waist's rotation (its yaw, then the set's tilt), the ankles and feet in
-        the waist frame, both legs' IK, the joint vector. ``yaws`` (K,), ``tilts``
-        (K, 2) (roll, pitch), ``waist`` (K, 3), ``ankles`` (K, 2, 3), ``foot_yaws``
-        (K, 2); per leg (2, ...) its arrays. Returns q (K, n) and exact (K,)."""
-        K = yaws.shape[0]
-        q = np.empty((K, base.size))
-        exact = np.ones(K, dtype=np.bool_)
-        rel = np.empty((1, 3))
-        foot = np.empty((1, 3, 3))
-        for k in range(K):
-            tilt = product(rot(1, tilts[k, 1]), rot(0, tilts[k, 0]), True)
-            R_w = product(rot(2, yaws[k]), tilt, True)
-            q[k] = base
-            for i in range(2):
-                d = ankles[k, i] - waist[k]
-                for r in range(3):  # R_w.T @ d: a transposed view, plain sums
-                    rel[0, r] = R_w[0, r] * d[0] + R_w[1, r] * d[1] + R_w[2, r] * d[2]
-                foot[0] = product(R_w.T.copy(), rot(2, foot_yaws[k, i]), True)
-                angles, clipped, reachable = solve(
-                    hips[i:i + 1], signs[i:i + 1], low[i:i + 1], high[i:i + 1],
-                    thigh[i:i + 1], shank[i:i + 1], rel, foot, True)
-                for j in range(6):
-                    q[k, indices[i, j]] = angles[0, j]
-                exact[k] = exact[k] and reachable[0] and not clipped[0]
-        return q, exact
-
-    @numba.njit
     def blas(A, x, B):
         """``np.dot`` inside a kernel (numba calls SciPy's BLAS): A @ x and A @ B."""
         return np.dot(A, x), np.dot(A, B)
 
-    return recipes, solve, others, stage, blas
+    return recipes, solve, others, blas
 
 
 def leg_arrays(legs) -> tuple[np.ndarray, ...]:
@@ -239,20 +189,22 @@ def targets(legs, n: int, rng: np.random.Generator):
     return chosen, np.array(ankles), np.array(feet)
 
 
-def compare_stage(stage, legs, samples: int) -> None:
-    """The whole IK stage of a cycle (:func:`walking.robot.ik.joint_targets_of`,
-    the targets' and the plan's set, one substep each) compiled against numpy, on
-    random waist and feet targets about the standing pose."""
+def compare_stage(legs, samples: int) -> None:
+    """The whole IK stage of a cycle, the targets' and the plan's set of one
+    substep each: the shipped kernel (:func:`walking.robot.ik_kernel.joint_targets_kernel`,
+    one call a set) against the numpy glue
+    (:func:`walking.robot.ik.numpy_joint_targets_of`), on random waist and feet
+    targets about the standing pose."""
     from walking.robot.command import PoseTargets
-    from walking.robot.ik import numpy_joint_targets_of  # the numpy glue, never the kernel
+    from walking.robot.ik import numpy_joint_targets_of
+    from walking.robot.ik_kernel import joint_targets_kernel, leg_table
     from walking.robot.kinematics import standing_pose
 
     kin = kinematics(load_description())
     stand = standing_pose(kin)
     feet = np.array([leg_fk(g, stand[g.indices])[0] for g in legs])  # waist frame
     rng = np.random.default_rng(4)
-    per_leg = leg_arrays(legs)
-    indices = np.array([g.indices for g in legs])
+    table, indices = leg_table(legs)
 
     def case():
         sets = []
@@ -269,27 +221,22 @@ def compare_stage(stage, legs, samples: int) -> None:
             sets.append((targets, tuple(rng.uniform(-0.1, 0.1, 2))))
         return sets
 
-    def arrays(sets):
-        return (np.concatenate([t.waist_yaw for t, _ in sets]),
-                np.array([[roll, pitch] for _, (roll, pitch) in sets]),
-                np.concatenate([t.waist for t, _ in sets]),
-                np.concatenate([t.ankles for t, _ in sets]),
-                np.concatenate([t.foot_yaws for t, _ in sets]), stand, indices, *per_leg)
+    def compiled(sets):
+        return [joint_targets_kernel(t.waist, t.waist_yaw, t.ankles, t.foot_yaws, roll, pitch,
+                                     stand, table, indices) for t, (roll, pitch) in sets]
 
     same = 0
     for _ in range(samples // 10):
         sets = case()
-        ours = numpy_joint_targets_of(kin, sets, stand)
-        q, exact = stage(*arrays(sets))
-        same += all(np.array_equal(o[0][0], q[k]) and o[1] == exact[k]
-                    for k, o in enumerate(ours))
+        same += all(np.array_equal(q, q_c) and exact == exact_c
+                    for (q, exact), (q_c, exact_c) in zip(
+                        numpy_joint_targets_of(kin, sets, stand), compiled(sets), strict=True))
     sets = case()
-    prepared = arrays(sets)
     glue = per_call_us(partial(numpy_joint_targets_of, kin, sets, stand), 4000)
-    loop = per_call_us(partial(stage, *prepared), 4000)
+    loop = per_call_us(partial(compiled, sets), 4000)
     print(f"the cycle's whole IK stage (walking.robot.ik.joint_targets_of, two sets of one "
           f"substep): {same} of {samples // 10} random cycles bit for bit; numpy glue "
-          f"{glue:.1f} us, numba {loop:.1f} us ({glue / loop:.0f}x)")
+          f"{glue:.1f} us, the shipped kernel {loop:.1f} us ({glue / loop:.0f}x)")
 
 
 #: NumPy's functions the control cycle calls, with libm's (Python's ``math``, which
@@ -344,7 +291,7 @@ def main() -> int:
         return 2
     imported = time.perf_counter() - start
     legs = kinematics(load_description()).legs
-    recipes, solve, others, stage, blas = kernels(numba)
+    recipes, solve, others, blas = kernels(numba)
 
     chosen, ankles, feet = targets(legs, 4, np.random.default_rng(0))
     start = time.perf_counter()
@@ -409,7 +356,7 @@ def main() -> int:
               f"({100 * equal.mean():.2f} % of the angles), largest difference "
               f"{np.abs(ours[0] - theirs[0]).max():.2g} rad; flags "
               f"{'the same' if flags else 'differ'}")
-    compare_stage(stage, legs, args.samples)
+    compare_stage(legs, args.samples)
     numpy_against_libm(args.samples)
     for n in (4, 64):
         chosen, ankles, feet = targets(legs, n, np.random.default_rng(2))
