@@ -96,31 +96,36 @@ _CHECKED: dict[bytes, bool] = {}
 
 def _compiled(kin: RobotKinematics) -> tuple | None:
     """The compiled IK with ``kin``'s leg tables, or None for the numpy path
-    (checked once per robot and process: a trial resumed from a kept past has a
-    copy of its robot's kinematics, with the same legs)."""
+    (decided once per kinematics object: this runs every cycle)."""
     found = _COMPILED.get(id(kin))
     if found is not None and found[0] is kin:
         return found[1]
-    use = None
-    if os.environ.get("TMH_COMPILED", "1") != "0":
-        try:
-            from walking.robot.ik_kernel import joint_targets_kernel, leg_table
-        except ImportError as error:  # numba missing or broken
-            _LOG.info("compiled IK unavailable (%s): the numpy path runs", error)
-        else:
-            use = (joint_targets_kernel, *leg_table(kin.legs))
-            key = use[1].tobytes() + use[2].tobytes()
-            if key not in _CHECKED:
-                _CHECKED[key] = _same_as_numpy(kin, use)
-                if not _CHECKED[key]:
-                    _LOG.warning("the compiled IK rounds differently from numpy on this "
-                                 "machine: the numpy path runs")
-            if not _CHECKED[key]:
-                use = None
+    use = _checked_kernel(kin)
     if len(_COMPILED) > 64:
         _COMPILED.clear()
     _COMPILED[id(kin)] = (kin, use)  # the kinematics: its id stays its own
     return use
+
+
+def _checked_kernel(kin: RobotKinematics) -> tuple | None:
+    """The kernel and ``kin``'s leg tables where it may run: not switched off, numba
+    importable, and bit for bit the numpy path (checked once per robot and process:
+    a copy of the kinematics has the same legs)."""
+    if os.environ.get("TMH_COMPILED", "1") == "0":
+        return None
+    try:
+        from walking.robot.ik_kernel import joint_targets_kernel, leg_table
+    except ImportError as error:  # numba missing or broken
+        _LOG.info("compiled IK unavailable (%s): the numpy path runs", error)
+        return None
+    compiled = (joint_targets_kernel, *leg_table(kin.legs))
+    key = compiled[1].tobytes() + compiled[2].tobytes()
+    if key not in _CHECKED:
+        _CHECKED[key] = _same_as_numpy(kin, compiled)
+        if not _CHECKED[key]:
+            _LOG.warning("the compiled IK rounds differently from numpy on this machine: "
+                         "the numpy path runs")
+    return compiled if _CHECKED[key] else None
 
 
 def _same_as_numpy(kin: RobotKinematics, compiled: tuple) -> bool:
