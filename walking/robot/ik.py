@@ -12,19 +12,18 @@ Two paths give the same joint targets to the last bit: the numpy glue around the
 closed form (:func:`numpy_joint_targets_of`, the reference) and the same
 operations compiled as one loop (:mod:`walking.robot.ik_kernel`, numba), about ten
 times faster on a cycle's few targets. :func:`joint_targets_of` takes the compiled
-one where it is the numpy one's bit for bit on this machine: it compares them on
-:data:`CHECK_CYCLES` random cycles of the robot before its first use, and keeps
-numpy where they differ (a CPU or BLAS that rounds small products in another
-order), where numba is missing, or where the environment sets
-``TMH_COMPILED=0``. :func:`ik_path` says which one runs.
+one where it is the numpy one's bit for bit on this machine (:data:`IK_STAGE`,
+:mod:`walking.robot.compiled`): it compares them on :data:`CHECK_CYCLES` random
+cycles of the robot before its first use, and keeps numpy where they differ (a
+CPU or BLAS that rounds small products in another order), where numba is
+missing, or where the environment sets ``TMH_COMPILED=0``. :func:`ik_path` says
+which one runs.
 """
-
-import logging
-import os
 
 import numpy as np
 
 from walking.robot.command import PoseTargets
+from walking.robot.compiled import CompiledStage
 from walking.robot.kinematics import (
     RobotKinematics,
     leg_fk,
@@ -36,7 +35,6 @@ from walking.robot.rotations import rot_x, rot_y, rot_z
 
 #: Random cycles on which the compiled IK must equal the numpy path before it is used.
 CHECK_CYCLES = 300
-_LOG = logging.getLogger(__name__)
 
 
 def roll_pitch(rotation: np.ndarray) -> tuple[float, float]:
@@ -72,7 +70,7 @@ def joint_targets_of(kin: RobotKinematics,
     """:func:`joint_targets` of several sets of targets, each with its waist tilt:
     per set, the joint targets (k, n_joints) [rad] and whether all were exact.
     Compiled where that is bit for bit the numpy path (module docstring)."""
-    compiled = _compiled(kin)
+    compiled = IK_STAGE(kin)
     if compiled is None:
         return numpy_joint_targets_of(kin, poses, base)
     kernel, table, indices = compiled
@@ -86,46 +84,13 @@ def joint_targets_of(kin: RobotKinematics,
 def ik_path(kin: RobotKinematics) -> str:
     """Which path :func:`joint_targets_of` takes for ``kin``'s robot here:
     ``"compiled"`` or ``"numpy"``."""
-    return "numpy" if _compiled(kin) is None else "compiled"
+    return IK_STAGE.path(kin)
 
 
-_COMPILED: dict[int, tuple] = {}
-#: Per robot's leg tables (their bytes): whether the compiled IK passed the check.
-_CHECKED: dict[bytes, bool] = {}
-
-
-def _compiled(kin: RobotKinematics) -> tuple | None:
-    """The compiled IK with ``kin``'s leg tables, or None for the numpy path
-    (decided once per kinematics object: this runs every cycle)."""
-    found = _COMPILED.get(id(kin))
-    if found is not None and found[0] is kin:
-        return found[1]
-    use = _checked_kernel(kin)
-    if len(_COMPILED) > 64:
-        _COMPILED.clear()
-    _COMPILED[id(kin)] = (kin, use)  # the kinematics: its id stays its own
-    return use
-
-
-def _checked_kernel(kin: RobotKinematics) -> tuple | None:
-    """The kernel and ``kin``'s leg tables where it may run: not switched off, numba
-    importable, and bit for bit the numpy path (checked once per robot and process:
-    a copy of the kinematics has the same legs)."""
-    if os.environ.get("TMH_COMPILED", "1") == "0":
-        return None
-    try:
-        from walking.robot.ik_kernel import joint_targets_kernel, leg_table
-    except ImportError as error:  # numba missing or broken
-        _LOG.info("compiled IK unavailable (%s): the numpy path runs", error)
-        return None
-    compiled = (joint_targets_kernel, *leg_table(kin.legs))
-    key = compiled[1].tobytes() + compiled[2].tobytes()
-    if key not in _CHECKED:
-        _CHECKED[key] = _same_as_numpy(kin, compiled)
-        if not _CHECKED[key]:
-            _LOG.warning("the compiled IK rounds differently from numpy on this machine: "
-                         "the numpy path runs")
-    return compiled if _CHECKED[key] else None
+def _load_kernel(kin: RobotKinematics) -> tuple:
+    """The compiled IK and ``kin``'s leg tables (importing it compiles it)."""
+    from walking.robot.ik_kernel import joint_targets_kernel, leg_table
+    return (joint_targets_kernel, *leg_table(kin.legs))
 
 
 def _same_as_numpy(kin: RobotKinematics, compiled: tuple) -> bool:
@@ -152,6 +117,10 @@ def _same_as_numpy(kin: RobotKinematics, compiled: tuple) -> bool:
         if q.tobytes() != q_c.tobytes() or exact != exact_c:
             return False
     return True
+
+
+#: The IK's choice of path per robot (:mod:`walking.robot.compiled`).
+IK_STAGE = CompiledStage("IK", _load_kernel, _same_as_numpy)
 
 
 def numpy_joint_targets_of(kin: RobotKinematics,

@@ -10,18 +10,11 @@ its results are the numpy path's to the last bit: the closed form calls libm's
 own ``np.arctan2`` and ``np.arcsin`` are not libm's on this host, which is why
 :func:`walking.robot.ik.roll_pitch` stays outside), ``cos`` and ``sin`` are libm's
 either way, elementwise operations round alike, and each small product is rounded
-as NumPy rounds it on this host class (x86-64 with FMA, AVX-512; ``docs/speed.md``,
-"Is a compiled path worth it?" and "The first compiled stage"):
-
-- a 3 x 3 matrix product adds each row's three products in order with fused
-  multiply-adds (:func:`_product`);
-- a 3 x 3 transposed matrix times a vector, and a vector's dot with itself, are
-  plain sums in order.
-
-Those orders are NumPy's and OpenBLAS's run-time choices on this CPU, not a
-promise: :mod:`walking.robot.ik` checks them against the numpy path on random
-cycles before it uses the kernel, and keeps the numpy path where they differ
-(another CPU, another BLAS kernel) or numba is missing. No fast-math anywhere.
+as NumPy rounds it on this host class (:mod:`walking.robot.kernel_ops`; a
+transposed matrix times a vector is a plain sum in order). :mod:`walking.robot.ik`
+checks the kernel against the numpy path on random cycles before it uses it, and
+keeps the numpy path where they differ (another CPU, another BLAS kernel) or
+numba is missing.
 
 numba compiles :func:`joint_targets_kernel` when this module is imported (about 7 s
 the first time on a machine; ``cache=True`` keeps the machine code in
@@ -32,46 +25,9 @@ why :mod:`walking.robot.ik` imports it on first use only.
 import math
 
 import numpy as np
-from llvmlite import ir
-from numba import njit, types
-from numba.extending import intrinsic
+from numba import njit
 
-
-@intrinsic
-def _fma(typingctx, a, b, c):
-    """``a * b + c`` rounded once (LLVM's ``llvm.fma.f64``: the CPU's instruction,
-    or a correctly rounded fallback where it has none)."""
-    def codegen(context, builder, signature, args):
-        double = args[0].type
-        f = builder.module.declare_intrinsic(
-            "llvm.fma", [double], ir.FunctionType(double, [double] * 3))
-        return builder.call(f, args)
-    return types.float64(types.float64, types.float64, types.float64), codegen
-
-
-@njit(cache=True)
-def _product(A, B):
-    """A @ B of two 3 x 3 matrices as NumPy rounds it here: each row's products
-    added in order with one rounding each (fma)."""
-    C = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            C[i, j] = _fma(A[i, 2], B[2, j], _fma(A[i, 1], B[1, j], A[i, 0] * B[0, j]))
-    return C
-
-
-@njit(cache=True)
-def _rotation(axis, a):
-    """``walking.robot.rotations.rot_x`` (0), ``rot_y`` (1) or ``rot_z`` (2) of ``a`` [rad]."""
-    c, s = math.cos(a), math.sin(a)
-    R = np.zeros((3, 3))
-    if axis == 0:
-        R[0, 0], R[1, 1], R[2, 2], R[1, 2], R[2, 1] = 1.0, c, c, -s, s
-    elif axis == 1:
-        R[1, 1], R[0, 0], R[2, 2], R[2, 0], R[0, 2] = 1.0, c, c, -s, s
-    else:
-        R[2, 2], R[0, 0], R[1, 1], R[0, 1], R[1, 0] = 1.0, c, c, -s, s
-    return R
+from walking.robot.kernel_ops import product, rotation
 
 
 @njit(cache=True)
@@ -94,8 +50,8 @@ def _solve_leg(hip, signs, low, high, thigh, shank, ankle, R_f, q, indices):
     exact = exact and abs(sin_roll) <= 1.0
     q5 = math.asin(min(max(sin_roll, -1.0), 1.0))
     q6 = math.atan2(vx, vz * math.cos(q5)) - math.atan2(x, z)
-    R = _product(_product(_product(R_f, _rotation(1, -q6)), _rotation(0, -q5)),
-                 _rotation(1, -q4))
+    R = product(product(product(R_f, rotation(1, -q6)), rotation(0, -q5)),
+                 rotation(1, -q4))
     chain = (math.atan2(R[0, 2], R[2, 2]), math.asin(min(max(-R[1, 2], -1.0), 1.0)),
              math.atan2(R[1, 0], R[1, 1]), q4, q5, q6)
     for j in range(6):
@@ -130,10 +86,10 @@ def joint_targets_kernel(waist, waist_yaw, ankles, foot_yaws, roll, pitch, base,
     k = waist_yaw.shape[0]
     q = np.empty((k, base.shape[0]))
     exact = True
-    tilt = _product(_rotation(1, pitch), _rotation(0, roll))
+    tilt = product(rotation(1, pitch), rotation(0, roll))
     d = np.empty(3)
     for j in range(k):
-        R_w = _product(_rotation(2, waist_yaw[j]), tilt)
+        R_w = product(rotation(2, waist_yaw[j]), tilt)
         R_wT = R_w.T
         q[j] = base
         for i in range(2):
@@ -142,7 +98,7 @@ def joint_targets_kernel(waist, waist_yaw, ankles, foot_yaws, roll, pitch, base,
             relative = np.empty(3)
             for r in range(3):  # R_w.T @ d: a transposed view, plain sums
                 relative[r] = R_wT[r, 0] * d[0] + R_wT[r, 1] * d[1] + R_wT[r, 2] * d[2]
-            R_f = _product(R_wT, _rotation(2, foot_yaws[j, i]))
+            R_f = product(R_wT, rotation(2, foot_yaws[j, i]))
             g = legs[i]
             exact = _solve_leg(g[0:3], g[3:9], g[9:15], g[15:21], g[21], g[22], relative,
                                R_f, q[j], indices[i]) and exact

@@ -49,7 +49,7 @@ def test_the_compiled_ik_is_the_numpy_path_bit_for_bit():
 
 def test_the_numpy_path_runs_when_the_environment_says_so(monkeypatch):
     monkeypatch.setenv("TMH_COMPILED", "0")
-    monkeypatch.setattr(ik, "_COMPILED", {})
+    monkeypatch.setattr(ik.IK_STAGE, "_chosen", {})
     assert ik_path(KIN) == "numpy"
 
 
@@ -58,9 +58,9 @@ def test_a_copy_of_the_robot_is_not_checked_again(monkeypatch):
     pytest.importorskip("numba")
     import copy
     checks = []
-    monkeypatch.setattr(ik, "_same_as_numpy", lambda kin, compiled: checks.append(1) or True)
-    monkeypatch.setattr(ik, "_COMPILED", {})
-    monkeypatch.setattr(ik, "_CHECKED", {})
+    monkeypatch.setattr(ik.IK_STAGE, "_same", lambda kin, compiled: checks.append(1) or True)
+    monkeypatch.setattr(ik.IK_STAGE, "_chosen", {})
+    monkeypatch.setattr(ik.IK_STAGE, "_checked", {})
     copied = copy.deepcopy(KIN, {id(KIN.description): KIN.description})
     assert copied is not KIN and ik_path(KIN) == ik_path(copied) == "compiled"
     assert len(checks) == 1
@@ -80,7 +80,7 @@ def test_a_kernel_that_rounds_otherwise_is_not_used(monkeypatch):
         return q, exact
 
     monkeypatch.setattr(ik_kernel, "joint_targets_kernel", off_by_a_bit)
-    monkeypatch.setattr(ik, "_COMPILED", {})
-    monkeypatch.setattr(ik, "_CHECKED", {})
+    monkeypatch.setattr(ik.IK_STAGE, "_chosen", {})
+    monkeypatch.setattr(ik.IK_STAGE, "_checked", {})
     monkeypatch.delenv("TMH_COMPILED", raising=False)
     assert ik_path(KIN) == "numpy"
