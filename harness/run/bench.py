@@ -26,6 +26,7 @@ import numpy as np
 from harness.config.schedule import trial_end
 from harness.config.schema import MODELS, Experiment
 from harness.run.controller import build_controller, framework_settings
+from harness.run.humanoid_setup import build_setup
 from harness.run.plant import gait_plan, plant_binding, plant_model
 from harness.run.timing import PHYSICS, RECORDING, VISUALS, CycleClock
 from harness.run.trial import run_trial
@@ -33,8 +34,8 @@ from walking.control.mpc import PlaneReferences, WalkingMpc
 from walking.control.qp import QPSOLVERS_PREFIX, available_solvers
 from walking.exceptions import SolverError
 from walking.framework import WalkingFramework
-from walking.robot.ik import ik_path
-from walking.robot.kinematics import kinematics
+from walking.robot.frames import MEASURE_STAGE
+from walking.robot.ik import IK_STAGE
 from walking.sim.model_plant import ModelPlant
 
 REFERENCE_SOLVER = "daqp"
@@ -242,9 +243,11 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
         raise ValueError(f"{exp.name} does not run on the humanoid (plant.kind = 'humanoid')")
     short = exp.model_copy(update={"scenario": exp.scenario.model_copy(
         update={"n_steps": max(1, int(seconds / exp.gait.single_support_s / 1.5))})})
-    # loading the compiled IK and checking it against numpy is once per process
-    # (each worker of a sweep), not part of a trial's time
-    ik = ik_path(kinematics(exp.robot.build()))
+    # loading the compiled stages and checking them against numpy is once per
+    # process (each worker of a sweep), not part of a trial's time
+    setup = build_setup(short)
+    paths = {"ik": IK_STAGE.path(setup.kinematics),
+             "measurement": MEASURE_STAGE.path(setup.kinematics, setup.mass_map)}
     with tempfile.TemporaryDirectory() as tmp:
         metrics, clock, trial_cpu, trial_wall = _timed_trial(short, Path(tmp) / "trial")
     simulated, n = metrics["simulated_s"], max(clock.cycles, 1)
@@ -252,7 +255,8 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
     parts = sorted(clock.cpu, key=lambda k: -clock.cpu[k])
     result = {
         "experiment": exp.name, "model": exp.model, "simulated_s": simulated,
-        "cycles": clock.cycles, "recording": exp.recording.enabled, "ik_path": ik,
+        "cycles": clock.cycles, "recording": exp.recording.enabled,
+        "ik_path": paths["ik"], "measurement_path": paths["measurement"],
         "realtime_factor_cpu": simulated / loop_cpu,
         "realtime_factor_wall": simulated / loop_wall,
         "trial_realtime_factor_cpu": simulated / trial_cpu,
@@ -270,7 +274,8 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
                        "cycle_over_physics": loop_cpu / physics,
                        "cycle_over_physics_for": {f"{x}x": ceiling / x for x in (25, 30)}})
     out.write(f"{exp.name} ({exp.model}), {simulated:.1f} s simulated, {clock.cycles} "
-              f"cycles, recording {'on' if exp.recording.enabled else 'off'}, the {ik} IK\n"
+              f"cycles, recording {'on' if exp.recording.enabled else 'off'}; IK "
+              f"{paths['ik']}, measurement {paths['measurement']}\n"
               f"  real-time factor: {result['realtime_factor_cpu']:.1f}x CPU time (one "
               f"core), {result['realtime_factor_wall']:.1f}x wall time; whole trial "
               f"(building the robot, metrics) {result['trial_realtime_factor_cpu']:.1f}x "

@@ -18,9 +18,10 @@ from functools import cached_property
 import numpy as np
 
 from walking.planar import rotate
-from walking.robot.kinematics import RobotKinematics, leg_fk
+from walking.robot.compiled import CompiledStage
+from walking.robot.kinematics import RobotKinematics, keep_fk, leg_fk, standing_pose
 from walking.robot.mass_map import MassMap
-from walking.robot.rotations import rot_z
+from walking.robot.rotations import quat_to_matrix, rot_z
 from walking.robot.sensors import zmp_from_wrenches
 
 
@@ -108,6 +109,9 @@ def measure(kin: RobotKinematics, mass_map: MassMap, joint_positions: np.ndarray
             threshold: float | None = None) -> Measurement:
     """Mass positions and ZMP in the plan frame from encoders, IMU and ankle F/T.
 
+    Compiled (:mod:`walking.robot.measure_kernel`) where that is bit for bit
+    :func:`numpy_measure`, the reference, on this machine (:data:`MEASURE_STAGE`).
+
     Args:
         kin: The robot's legs and F/T mounting.
         mass_map: Where the model's masses are on the robot.
@@ -121,6 +125,48 @@ def measure(kin: RobotKinematics, mass_map: MassMap, joint_positions: np.ndarray
         threshold: Normal force below which a foot is in the air [N] (default: the
             robot's).
     """
+    compiled = MEASURE_STAGE(kin, mass_map)
+    if compiled is None:
+        return numpy_measure(kin, mass_map, joint_positions, waist_rotation, ankle_forces,
+                             ankle_torques, stance, planned_ankle, planned_yaw, threshold)
+    return _compiled_measure(compiled, kin, joint_positions, waist_rotation, ankle_forces,
+                             ankle_torques, stance, planned_ankle, planned_yaw, threshold)
+
+
+def _compiled_measure(compiled: tuple, kin: RobotKinematics, joint_positions: np.ndarray,
+                      waist_rotation: np.ndarray, ankle_forces: np.ndarray,
+                      ankle_torques: np.ndarray, stance: int, planned_ankle: np.ndarray,
+                      planned_yaw: float, threshold: float | None) -> Measurement:
+    """:func:`measure` through the kernels (``compiled``: from :func:`_load_kernels`)."""
+    (legs_kernel, plan_frame_kernel, masses_zmp_kernel), legs, indices, hips, offsets, \
+        torso_offset, sensor = compiled
+    q = np.ascontiguousarray(joint_positions, dtype=float)
+    Rw = np.ascontiguousarray(waist_rotation, dtype=float)
+    fk_ankles, fk_feet, ankles, feet, fts = legs_kernel(q, Rw, legs, indices)
+    for i, leg in enumerate(kin.legs):  # what leg_fk would give the stabilizers
+        keep_fk(leg, q[leg.indices].tobytes(), fk_ankles[i], fk_feet[i])
+    # NumPy's arctan2 (not libm's) between the kernels, as in numpy_measure
+    frame = PlanFrame.at_support(planned_ankle, planned_yaw, ankles[stance], feet[stance])
+    waist, waist_rot, plan_ankles, plan_feet, plan_hips, plan_fts = plan_frame_kernel(
+        frame.anchor, np.ascontiguousarray(frame.target), frame._turn, Rw, ankles, feet, fts,
+        hips)
+    waist_yaw = yaw_of(waist_rot)
+    foot_yaws = np.arctan2(plan_feet[:, 1, 0], plan_feet[:, 0, 0])
+    masses, zmp = masses_zmp_kernel(
+        plan_ankles, plan_hips, foot_yaws, offsets, waist, waist_yaw, torso_offset,
+        np.ascontiguousarray(ankle_forces, dtype=float),
+        np.ascontiguousarray(ankle_torques, dtype=float), plan_fts, plan_feet,
+        sensor[0] if threshold is None else float(threshold), sensor[1])
+    return Measurement(waist=waist, waist_yaw=waist_yaw, waist_rotation=waist_rot,
+                       ankles=plan_ankles, foot_yaws=foot_yaws, masses=masses, zmp=zmp[:2],
+                       frame=frame)
+
+
+def numpy_measure(kin: RobotKinematics, mass_map: MassMap, joint_positions: np.ndarray,
+                  waist_rotation: np.ndarray, ankle_forces: np.ndarray,
+                  ankle_torques: np.ndarray, stance: int, planned_ankle: np.ndarray,
+                  planned_yaw: float, threshold: float | None = None) -> Measurement:
+    """:func:`measure` with numpy, the reference."""
     Rw = np.asarray(waist_rotation, dtype=float)
     q = np.asarray(joint_positions, dtype=float)
     ankles, feet, fts = np.zeros((2, 3)), np.zeros((2, 3, 3)), np.zeros((2, 3))
@@ -147,3 +193,64 @@ def measure(kin: RobotKinematics, mass_map: MassMap, joint_positions: np.ndarray
                        ankles=plan_ankles,
                        foot_yaws=foot_yaws, masses=np.array([legs[0], torso, legs[1]]),
                        zmp=zmp[:2], frame=frame)
+
+
+def _load_kernels(kin: RobotKinematics, mass_map: MassMap) -> tuple:
+    """The compiled measurement and the robot's arrays it takes (importing it
+    compiles it): the legs table, the joint indices, the hips (2, 3), the leg
+    masses' offsets (2, 2), the torso mass's offset (2,) and the F/T's contact
+    threshold and height."""
+    from walking.robot.measure_kernel import (
+        legs_kernel,
+        legs_table,
+        masses_zmp_kernel,
+        plan_frame_kernel,
+    )
+    g = mass_map.geometry
+    return ((legs_kernel, plan_frame_kernel, masses_zmp_kernel), *legs_table(kin.legs),
+            *(np.ascontiguousarray(a, dtype=float)
+              for a in (g.hips, g.leg_com_offsets, mass_map.torso_offset)),
+            np.array([kin.contact_threshold, kin.ft_height], dtype=float))
+
+
+#: Random measurements on which the compiled one must equal the numpy one.
+CHECK_MEASUREMENTS = 300
+
+
+def _same_as_numpy(kin: RobotKinematics, mass_map: MassMap, compiled: tuple) -> bool:
+    """Whether the compiled measurement gives :func:`numpy_measure`'s, and
+    :func:`leg_fk`'s, to the last bit on :data:`CHECK_MEASUREMENTS` random ones
+    (joints about the standing pose, any attitude and support, feet loaded and in
+    the air)."""
+    rng = np.random.default_rng(17)
+    stand = standing_pose(kin)
+    for n in range(CHECK_MEASUREMENTS):
+        q = stand + rng.normal(0.0, 0.3, stand.shape)
+        quat = rng.normal(0.0, 1.0, 4)
+        Rw = quat_to_matrix(quat)
+        forces = rng.normal(0.0, 50.0, (2, 3))
+        forces[:, 2] = rng.uniform(-300.0, 20.0, 2)
+        args = (q, Rw, forces, rng.normal(0.0, 5.0, (2, 3)), n % 2, rng.normal(0.0, 1.0, 3),
+                float(rng.uniform(-np.pi, np.pi)))
+        fk = [leg_fk(leg, q[leg.indices]) for leg in kin.legs]  # numpy: new joints
+        expected = numpy_measure(kin, mass_map, *args)
+        got = _compiled_measure(compiled, kin, *args, None)
+        kept = [leg_fk(leg, q[leg.indices]) for leg in kin.legs]  # the kernel's
+        if not (_same_bits(expected, got) and all(
+                a.tobytes() == b.tobytes() for pair in zip(fk, kept, strict=True)
+                for a, b in zip(*pair, strict=True))):
+            return False
+    return True
+
+
+def _same_bits(a: Measurement, b: Measurement) -> bool:
+    """Whether two measurements are equal to the last bit (NaN included)."""
+    fields = ("waist", "waist_yaw", "waist_rotation", "ankles", "foot_yaws", "masses", "zmp")
+    return all(np.asarray(getattr(a, f)).tobytes() == np.asarray(getattr(b, f)).tobytes()
+               for f in fields) and all(
+        np.asarray(getattr(a.frame, f)).tobytes() == np.asarray(getattr(b.frame, f)).tobytes()
+        for f in ("anchor", "target", "yaw"))
+
+
+#: The measurement's choice of path per robot (:mod:`walking.robot.compiled`).
+MEASURE_STAGE = CompiledStage("measurement", _load_kernels, _same_as_numpy)

@@ -194,6 +194,14 @@ def leg_fk(g: LegGeometry, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ankle = g.hip + R_hip @ np.array([0.0, 0.0, -g.thigh]) + R_shank @ np.array(
         [0.0, 0.0, -g.shank])
     R_foot = R_shank @ _rot_x(q5) @ _rot_y(q6)
+    return keep_fk(g, key, ankle, R_foot)
+
+
+def keep_fk(g: LegGeometry, key: bytes, ankle: np.ndarray, R_foot: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Keep ``ankle`` and ``R_foot`` as :func:`leg_fk`'s answer for the leg's joints
+    (``key``: their bytes, chain order), read-only, and return them (the compiled
+    measurement, :mod:`walking.robot.frames`, keeps its own)."""
     ankle.setflags(write=False)
     R_foot.setflags(write=False)
     if len(_LAST_FK) > 64:
