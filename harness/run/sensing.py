@@ -18,7 +18,7 @@ from walking.models import GRAVITY, ThreeMassModel
 from walking.planning.gait import side_index
 from walking.robot.frames import Measurement, PlanFrame, measure, yaw_of
 from walking.robot.rotations import quat_to_matrix
-from walking.robot.sensors import base_orientation_from_imu
+from walking.robot.sensors import waist_rotation_from_imu
 from walking.sim.mujoco.humanoid import HumanoidObservation
 
 
@@ -58,7 +58,7 @@ class Sensing:
             ankle = self.true_ankle(obs, stance)
             yaw = yaw_of(obs.true_ft_rotations[stance])
         else:
-            R_w = quat_to_matrix(base_orientation_from_imu(self.setup.kinematics, obs.imu_quat))
+            R_w = waist_rotation_from_imu(self.setup.kinematics, obs.imu_quat)
         m = measure(self.setup.kinematics, self.setup.mass_map, obs.joint_positions, R_w,
                     obs.ankle_forces, obs.ankle_torques, stance, ankle, yaw)
         if all(map(math.isfinite, m.zmp.tolist())):

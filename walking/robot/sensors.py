@@ -1,5 +1,6 @@
 """What a humanoid's sensors tell: the ZMP from the ankle F/T sensors and the waist
-attitude from the IMU. Numpy only.
+attitude from the IMU. Numpy only, but for the IMU's attitude of the waist, which
+runs compiled where that is bit for bit (:func:`waist_rotation_from_imu`).
 
 Conventions (MuJoCo 4.0.1, the model of ``walking.sim.mujoco.model``): a
 force/torque sensor on the sole plate reads the wrench the foot (parent) exerts on
@@ -19,6 +20,7 @@ import math
 
 import numpy as np
 
+from walking.robot.compiled import CompiledStage
 from walking.robot.kinematics import RobotKinematics, leg_fk
 from walking.robot.rotations import matrix_to_quat, quat_to_matrix
 
@@ -115,6 +117,42 @@ def ft_poses_from_joints(kin: RobotKinematics, joint_positions: np.ndarray,
 def base_orientation_from_imu(kin: RobotKinematics, quat_imu: np.ndarray) -> np.ndarray:
     """Waist attitude quaternion (w, x, y, z) from the IMU's ``framequat`` reading."""
     return matrix_to_quat(quat_to_matrix(quat_imu) @ kin.imu_in_root.T)
+
+
+def waist_rotation_from_imu(kin: RobotKinematics, quat_imu: np.ndarray) -> np.ndarray:
+    """Waist attitude (3, 3) from the IMU's ``framequat`` reading:
+    ``quat_to_matrix(base_orientation_from_imu(kin, quat_imu))``, compiled
+    (:func:`walking.robot.measure_kernel.imu_kernel`) where that is this bit for
+    bit here (:data:`IMU_STAGE`)."""
+    compiled = IMU_STAGE(kin)
+    if compiled is None:
+        return quat_to_matrix(base_orientation_from_imu(kin, quat_imu))
+    kernel, mounting = compiled
+    return kernel(np.ascontiguousarray(quat_imu, dtype=float), mounting)
+
+
+def _load_imu_kernel(kin: RobotKinematics) -> tuple:
+    from walking.robot.measure_kernel import imu_kernel
+    return imu_kernel, np.ascontiguousarray(kin.imu_in_root, dtype=float)
+
+
+def _imu_same_as_numpy(kin: RobotKinematics, compiled: tuple) -> bool:
+    """Whether the kernel gives the numpy path's attitude to the last bit on 2000
+    random readings (near upright and anywhere, both signs of ``w``)."""
+    kernel, mounting = compiled
+    rng = np.random.default_rng(19)
+    for n in range(2000):
+        q = rng.normal(0.0, 1.0, 4) if n % 2 else np.array([1.0, 0.0, 0.0, 0.0]) + \
+            rng.normal(0.0, 0.05, 4)
+        q *= rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 2.0)
+        expected = quat_to_matrix(base_orientation_from_imu(kin, q))
+        if kernel(q, mounting).tobytes() != expected.tobytes():
+            return False
+    return True
+
+
+#: The IMU attitude's choice of path per robot (:mod:`walking.robot.compiled`).
+IMU_STAGE = CompiledStage("IMU attitude", _load_imu_kernel, _imu_same_as_numpy)
 
 
 def tilt_of(rotation: np.ndarray) -> float:

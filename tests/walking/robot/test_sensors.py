@@ -9,11 +9,13 @@ from walking.robot.description import load_description
 from walking.robot.kinematics import kinematics, standing_pose
 from walking.robot.rotations import matrix_to_quat, quat_to_matrix, rot_x, rot_y, rot_z
 from walking.robot.sensors import (
+    IMU_STAGE,
     base_orientation_from_imu,
     foot_cop,
     ft_poses_from_joints,
     measured_zmp,
     tilt_of,
+    waist_rotation_from_imu,
     zmp_from_wrenches,
 )
 
@@ -109,6 +111,24 @@ def test_base_orientation_from_imu_inverts_the_mounting():
         R_waist = quat_to_matrix(q)
         imu = matrix_to_quat(R_waist @ KIN.imu_in_root)
         np.testing.assert_allclose(base_orientation_from_imu(KIN, imu), q, atol=1e-12)
+
+
+def test_the_waist_rotation_from_the_imu_is_the_numpy_one_to_the_bit(monkeypatch):
+    """Compiled or not (``TMH_COMPILED=0``), the IMU's attitude of the waist is
+    quat_to_matrix(base_orientation_from_imu(...)): where the kernel runs, to the bit."""
+    rng = np.random.default_rng(4)
+    readings = [rng.normal(size=4) for _ in range(300)] + [np.array([0.5, 0.5, 0.5, 0.5])]
+    compiled = IMU_STAGE.path(KIN) == "compiled"
+    for q in readings:
+        expected = quat_to_matrix(base_orientation_from_imu(KIN, q))
+        got = waist_rotation_from_imu(KIN, q)
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-15)
+        assert not compiled or got.tobytes() == expected.tobytes()
+    monkeypatch.setenv("TMH_COMPILED", "0")
+    monkeypatch.setattr(IMU_STAGE, "_chosen", {})
+    assert IMU_STAGE.path(KIN) == "numpy"
+    assert (waist_rotation_from_imu(KIN, readings[0]).tobytes()
+            == quat_to_matrix(base_orientation_from_imu(KIN, readings[0])).tobytes())
 
 
 def test_an_upright_waist_reads_comans_imu_mounting():
