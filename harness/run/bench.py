@@ -36,6 +36,8 @@ from walking.exceptions import SolverError
 from walking.framework import WalkingFramework
 from walking.robot.frames import MEASURE_STAGE
 from walking.robot.ik import IK_STAGE
+from walking.robot.joint_control import MOTION_STAGE
+from walking.robot.sensors import IMU_STAGE
 from walking.sim.model_plant import ModelPlant
 
 REFERENCE_SOLVER = "daqp"
@@ -246,8 +248,9 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
     # loading the compiled stages and checking them against numpy is once per
     # process (each worker of a sweep), not part of a trial's time
     setup = build_setup(short)
-    paths = {"ik": IK_STAGE.path(setup.kinematics),
-             "measurement": MEASURE_STAGE.path(setup.kinematics, setup.mass_map)}
+    kin = setup.kinematics
+    paths = {"IK": IK_STAGE.path(kin), "measurement": MEASURE_STAGE.path(kin, setup.mass_map),
+             "IMU attitude": IMU_STAGE.path(kin), "planned motion": MOTION_STAGE.path()}
     with tempfile.TemporaryDirectory() as tmp:
         metrics, clock, trial_cpu, trial_wall = _timed_trial(short, Path(tmp) / "trial")
     simulated, n = metrics["simulated_s"], max(clock.cycles, 1)
@@ -256,7 +259,7 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
     result = {
         "experiment": exp.name, "model": exp.model, "simulated_s": simulated,
         "cycles": clock.cycles, "recording": exp.recording.enabled,
-        "ik_path": paths["ik"], "measurement_path": paths["measurement"],
+        "compiled_stages": paths,
         "realtime_factor_cpu": simulated / loop_cpu,
         "realtime_factor_wall": simulated / loop_wall,
         "trial_realtime_factor_cpu": simulated / trial_cpu,
@@ -274,8 +277,8 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
                        "cycle_over_physics": loop_cpu / physics,
                        "cycle_over_physics_for": {f"{x}x": ceiling / x for x in (25, 30)}})
     out.write(f"{exp.name} ({exp.model}), {simulated:.1f} s simulated, {clock.cycles} "
-              f"cycles, recording {'on' if exp.recording.enabled else 'off'}; IK "
-              f"{paths['ik']}, measurement {paths['measurement']}\n"
+              f"cycles, recording {'on' if exp.recording.enabled else 'off'}\n"
+              f"  stages: {', '.join(f'{k} {v}' for k, v in paths.items())}\n"
               f"  real-time factor: {result['realtime_factor_cpu']:.1f}x CPU time (one "
               f"core), {result['realtime_factor_wall']:.1f}x wall time; whole trial "
               f"(building the robot, metrics) {result['trial_realtime_factor_cpu']:.1f}x "

@@ -14,14 +14,16 @@ acceleration:
 beside gravity and the feet's loads). The waist's angular velocity is that of the
 rotation between the two attitudes, in the waist's frame (MuJoCo's free joint
 convention); its linear velocity is in the world (plan) frame. The first period
-has no previous one: its velocities and accelerations are zero. Numpy only.
+has no previous one: its velocities and accelerations are zero. Numpy, or
+compiled where that is bit for bit (:data:`MOTION_STAGE`).
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from walking.robot.rotations import matrix_to_quat
+from walking.robot.compiled import CompiledStage
+from walking.robot.rotations import matrix_to_quat, quat_to_matrix
 
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:
@@ -80,17 +82,72 @@ class PlannedMotion:
             waist_rotation: Planned waist attitude there (3, 3).
             q: Joint targets there (n,) [rad].
         """
+        compiled = MOTION_STAGE()
+        return self._update(waist, waist_rotation, q, None if compiled is None else compiled[0])
+
+    def _update(self, waist: np.ndarray, waist_rotation: np.ndarray, q: np.ndarray,
+                kernels: tuple | None) -> MotionSample:
+        """:meth:`update` with numpy (``kernels`` None, the reference) or through the
+        kernels (:mod:`walking.robot.motion_kernel`, NumPy's arccos between them,
+        as :func:`rotation_vector` calls it)."""
         waist = np.asarray(waist, dtype=float)
         R = np.asarray(waist_rotation, dtype=float)
         q = np.asarray(q, dtype=float)
         if self._last is None:
             self._last = (waist, R, q)
         w0, R0, q0 = self._last
-        velocity = np.concatenate([(waist - w0) / self.dt,
-                                   rotation_vector(R0.T @ R) / self.dt, (q - q0) / self.dt])
-        previous = velocity if self._velocity is None else self._velocity
-        acceleration = (velocity - previous) / self.dt
+        if kernels is None:
+            velocity = np.concatenate([(waist - w0) / self.dt,
+                                       rotation_vector(R0.T @ R) / self.dt,
+                                       (q - q0) / self.dt])
+            previous = velocity if self._velocity is None else self._velocity
+            acceleration = (velocity - previous) / self.dt
+            middle, q_middle, quat = (waist + w0) / 2, (q + q0) / 2, matrix_to_quat(R)
+        else:
+            relative_cos, motion_kernel = kernels
+            M, cos = relative_cos(R0, R)
+            previous = self._velocity
+            velocity, acceleration, middle, q_middle, quat = motion_kernel(
+                np.ascontiguousarray(waist), np.ascontiguousarray(w0), M,
+                float(np.arccos(cos)), np.ascontiguousarray(q), np.ascontiguousarray(q0),
+                _NO_VELOCITY if previous is None else previous, previous is not None,
+                np.ascontiguousarray(R), self.dt)
         self._last, self._velocity = (waist, R, q), velocity
-        return MotionSample(waist=(waist + w0) / 2, waist_quat=matrix_to_quat(R),
-                            q=(q + q0) / 2, base_velocity=velocity[:6], qd=velocity[6:],
+        return MotionSample(waist=middle, waist_quat=quat, q=q_middle,
+                            base_velocity=velocity[:6], qd=velocity[6:],
                             base_acceleration=acceleration[:6], qdd=acceleration[6:])
+
+
+#: The kernel's previous velocity before the first period (not read).
+_NO_VELOCITY = np.zeros(0)
+
+
+def _load_kernels() -> tuple:
+    """The compiled motion (importing it compiles it); no tables: it is the same
+    for every robot."""
+    from walking.robot.motion_kernel import motion_kernel, relative_cos
+    return ((relative_cos, motion_kernel),)
+
+
+def _same_as_numpy(compiled: tuple) -> bool:
+    """Whether :meth:`PlannedMotion.update` through the kernels gives the numpy
+    path's samples to the last bit over 300 random motions of 25 periods each
+    (tiny, small and large turns; the first period at rest)."""
+    rng = np.random.default_rng(29)
+    for n in range(300):
+        reference, motion = PlannedMotion(0.02), PlannedMotion(0.02)
+        spread = (1e-7, 0.02, 1.0)[n % 3]
+        quat = rng.normal(0.0, 1.0, 4)
+        for _ in range(25):
+            quat = quat + rng.normal(0.0, spread, 4)
+            args = (rng.normal(0.0, 1.0, 3), quat_to_matrix(quat), rng.normal(0.0, 1.0, 23))
+            expected = reference._update(*args, None)
+            got = motion._update(*args, compiled[0])
+            if any(getattr(expected, f).tobytes() != getattr(got, f).tobytes()
+                   for f in MotionSample.__dataclass_fields__):
+                return False
+    return True
+
+
+#: The planned motion's choice of path (:mod:`walking.robot.compiled`).
+MOTION_STAGE = CompiledStage("planned motion", _load_kernels, _same_as_numpy)

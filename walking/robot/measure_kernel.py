@@ -28,7 +28,15 @@ import math
 import numpy as np
 from numba import njit
 
-from walking.robot.kernel_ops import fma, matvec, point_to_plan, product, rotation
+from walking.robot.kernel_ops import (
+    fma,
+    matrix_to_quat,
+    matvec,
+    point_to_plan,
+    product,
+    quat_to_matrix,
+    rotation,
+)
 
 # legs table columns: hip (3), signs (6), thigh, shank, ankle to F/T
 _HIP, _SIGNS, _THIGH, _SHANK, _FT = slice(0, 3), slice(3, 9), 9, 10, 11
@@ -141,54 +149,11 @@ def masses_zmp_kernel(ankles, hips, foot_yaws, leg_offsets, waist, waist_yaw, to
 
 
 @njit(cache=True)
-def _quat_to_matrix(q):
-    """:func:`walking.robot.rotations.quat_to_matrix`: normalised by its norm (a dot
-    product with itself, plain sums in order), then the entries on floats."""
-    norm = math.sqrt(((q[0] * q[0] + q[1] * q[1]) + q[2] * q[2]) + q[3] * q[3])
-    w, x, y, z = q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm
-    R = np.empty((3, 3))
-    R[0, 0], R[0, 1], R[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
-    R[1, 0], R[1, 1], R[1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
-    R[2, 0], R[2, 1], R[2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
-    return R
-
-
-@njit(cache=True)
-def _matrix_to_quat(M):
-    """:func:`walking.robot.rotations.matrix_to_quat`, the same branches and order."""
-    t = (M[0, 0] + M[1, 1]) + M[2, 2]
-    q = np.empty(4)
-    if t > 0:
-        s = 2.0 * math.sqrt(1.0 + t)
-        q[0], q[1] = 0.25 * s, (M[2, 1] - M[1, 2]) / s
-        q[2], q[3] = (M[0, 2] - M[2, 0]) / s, (M[1, 0] - M[0, 1]) / s
-    else:
-        i = 0  # np.argmax: the first largest
-        if M[1, 1] > M[i, i]:
-            i = 1
-        if M[2, 2] > M[i, i]:
-            i = 2
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * math.sqrt(((1.0 + M[i, i]) - M[j, j]) - M[k, k])
-        q[0] = (M[k, j] - M[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (M[j, i] + M[i, j]) / s
-        q[1 + k] = (M[k, i] + M[i, k]) / s
-    norm = math.sqrt(((q[0] * q[0] + q[1] * q[1]) + q[2] * q[2]) + q[3] * q[3])
-    for r in range(4):
-        q[r] /= norm
-    if not q[0] >= 0:
-        for r in range(4):
-            q[r] = -q[r]
-    return q
-
-
-@njit(cache=True)
 def imu_kernel(quat_imu, imu_in_root):
     """The waist's attitude (3, 3) from the IMU's quaternion (4,) (w, x, y, z) and its
     mounting (3, 3): :func:`walking.robot.sensors.waist_rotation_from_imu`."""
-    R = product(_quat_to_matrix(quat_imu), imu_in_root.T)
-    return _quat_to_matrix(_matrix_to_quat(R))
+    R = product(quat_to_matrix(quat_imu), imu_in_root.T)
+    return quat_to_matrix(matrix_to_quat(R))
 
 
 def legs_table(legs) -> tuple[np.ndarray, np.ndarray]:
