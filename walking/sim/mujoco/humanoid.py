@@ -161,6 +161,7 @@ class MujocoHumanoid:
         self._dofs = m.jnt_dofadr[[m.joint(j).id for j in d.actuated]]
         self._kp = m.actuator_gainprm[servos, 0].copy()
         self._kv = -m.actuator_biasprm[servos, 2].copy()
+        self._stiffness: bytes | None = None  # the scales' bytes last written
         self._steps = 0
         self._slice_memo: dict[tuple[int, float, float], tuple[np.ndarray, np.ndarray]] = {}
         self._pushes: list[tuple[int, int, np.ndarray]] = []
@@ -186,6 +187,7 @@ class MujocoHumanoid:
     def reset(self, keyframe: str = N.STAND_KEYFRAME) -> HumanoidObservation:
         """Restart from a keyframe (state and actuator targets), with no push."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key(keyframe).id)
+        self._stiffness = None
         self.set_stiffness(np.ones(self._n))
         self._steps = int(round(self.data.time / self.dt))
         self._pushes = []
@@ -239,6 +241,9 @@ class MujocoHumanoid:
         """Scale each servo's stiffness (n_joints,) from its nominal kp, and its damping
         kv by the square root of that (the same damping ratio on the same inertia),
         from the next physics step on; :meth:`reset` restores the nominal gains."""
+        key = np.asarray(scale).tobytes()
+        if key == self._stiffness and np.shape(scale) == (self._n,):
+            return  # as set last (most periods): nothing to write
         scale = self._check(scale, "stiffness scales")
         if np.any(scale <= 0):
             raise StateError(f"stiffness scales must be positive, got {scale}")
@@ -247,6 +252,7 @@ class MujocoHumanoid:
         m.actuator_gainprm[self._servo, 0] = kp
         m.actuator_biasprm[self._servo, 1] = -kp
         m.actuator_biasprm[self._servo, 2] = -kv
+        self._stiffness = key if scale.dtype == np.float64 else None
 
     def _check(self, values: np.ndarray, what: str, rows: bool = False) -> np.ndarray:
         a = np.asarray(values, dtype=float)

@@ -87,6 +87,11 @@ def test_stiffness_scales_at_run_time_and_reset_restores_it(model):
     assert robot.model.actuator_biasprm[ELBOW, 1] == pytest.approx(-0.04 * kp0[ELBOW])
     assert robot.damping[ELBOW] == pytest.approx(0.2 * kv0[ELBOW])
     assert model.actuator_gainprm[ELBOW, 0] == kp0[ELBOW]  # the caller's model is untouched
+    robot.set_stiffness(scale.copy())  # the same scales again: the same gains
+    assert robot.model.actuator_gainprm[ELBOW, 0] == pytest.approx(0.04 * kp0[ELBOW])
+    robot.set_stiffness(np.ones(23))
+    np.testing.assert_array_equal(robot.model.actuator_gainprm[:23, 0], kp0)
+    robot.set_stiffness(scale)
     robot.reset()
     np.testing.assert_array_equal(robot.model.actuator_gainprm[:23, 0], kp0)
     with pytest.raises(StateError, match="positive"):
