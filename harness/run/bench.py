@@ -37,7 +37,7 @@ from walking.framework import WalkingFramework
 from walking.robot.frames import MEASURE_STAGE
 from walking.robot.ik import IK_STAGE
 from walking.robot.joint_control import MOTION_STAGE
-from walking.robot.sensors import IMU_STAGE
+from walking.robot.sensors import IMU_STAGE, ZMP_STAGE
 from walking.sim.model_plant import ModelPlant
 
 REFERENCE_SOLVER = "daqp"
@@ -250,7 +250,8 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
     setup = build_setup(short)
     kin = setup.kinematics
     paths = {"IK": IK_STAGE.path(kin), "measurement": MEASURE_STAGE.path(kin, setup.mass_map),
-             "IMU attitude": IMU_STAGE.path(kin), "planned motion": MOTION_STAGE.path()}
+             "IMU attitude": IMU_STAGE.path(kin), "F/T ZMP": ZMP_STAGE.path(),
+             "planned motion": MOTION_STAGE.path()}
     with tempfile.TemporaryDirectory() as tmp:
         metrics, clock, trial_cpu, trial_wall = _timed_trial(short, Path(tmp) / "trial")
     simulated, n = metrics["simulated_s"], max(clock.cycles, 1)

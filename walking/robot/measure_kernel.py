@@ -131,8 +131,16 @@ def masses_zmp_kernel(ankles, hips, foot_yaws, leg_offsets, waist, waist_yaw, to
     x, y = torso_offset[0], torso_offset[1]
     masses[1, 0] = waist[0] + (c * x - s * y)
     masses[1, 1] = waist[1] + (s * x + c * y)
+    return masses, zmp_kernel(forces, torques, sites, site_rotations, threshold, height)
+
+
+@njit(cache=True)
+def zmp_kernel(forces, torques, sites, site_rotations, threshold, height):
+    """:func:`walking.robot.sensors.zmp_from_wrenches`: the ZMP (3,) [m] from the
+    feet's raw F/T readings (k, 3) and site poses (k, 3), (k, 3, 3); NaN with no
+    foot loaded."""
     total, weighted = 0.0, np.zeros(3)
-    for i in range(2):
+    for i in range(forces.shape[0]):
         R, f, t = site_rotations[i], forces[i], torques[i]
         normal = -matvec(R, f)[2]
         if normal < threshold:
@@ -144,8 +152,8 @@ def masses_zmp_kernel(ankles, hips, foot_yaws, leg_offsets, waist, waist_yaw, to
             weighted[r] += normal * (sites[i, r] + moved[r])
         total += normal
     if total > 0:
-        return masses, weighted / total
-    return masses, np.full(3, np.nan)
+        return weighted / total
+    return np.full(3, np.nan)
 
 
 @njit(cache=True)

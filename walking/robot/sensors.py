@@ -1,6 +1,6 @@
 """What a humanoid's sensors tell: the ZMP from the ankle F/T sensors and the waist
-attitude from the IMU. Numpy only, but for the IMU's attitude of the waist, which
-runs compiled where that is bit for bit (:func:`waist_rotation_from_imu`).
+attitude from the IMU. Numpy, the F/T ZMP and the IMU's attitude of the waist
+compiled where that is bit for bit (:data:`ZMP_STAGE`, :data:`IMU_STAGE`).
 
 Conventions (MuJoCo 4.0.1, the model of ``walking.sim.mujoco.model``): a
 force/torque sensor on the sole plate reads the wrench the foot (parent) exerts on
@@ -56,6 +56,18 @@ def zmp_from_wrenches(forces: np.ndarray, torques: np.ndarray,
         threshold: Normal force below which a foot is in the air [N].
         height: Height of the sites above the soles [m].
     """
+    compiled = ZMP_STAGE()
+    if compiled is not None:
+        return compiled[0](*(np.ascontiguousarray(a, dtype=float) for a in (
+            forces, torques, site_positions, site_rotations)), float(threshold), float(height))
+    return numpy_zmp_from_wrenches(forces, torques, site_positions, site_rotations,
+                                   threshold=threshold, height=height)
+
+
+def numpy_zmp_from_wrenches(forces: np.ndarray, torques: np.ndarray,
+                            site_positions: np.ndarray, site_rotations: np.ndarray, *,
+                            threshold: float, height: float) -> np.ndarray:
+    """:func:`zmp_from_wrenches` with numpy, the reference."""
     total, weighted = 0.0, np.zeros(3)
     for f, t, p, R in zip(forces, torques, site_positions, site_rotations, strict=True):
         normal = -(np.asarray(R) @ np.asarray(f))[2]
@@ -150,6 +162,32 @@ def _imu_same_as_numpy(kin: RobotKinematics, compiled: tuple) -> bool:
             return False
     return True
 
+
+def _load_zmp_kernel() -> tuple:
+    from walking.robot.measure_kernel import zmp_kernel
+    return (zmp_kernel,)
+
+
+def _zmp_same_as_numpy(compiled: tuple) -> bool:
+    """Whether the kernel gives :func:`numpy_zmp_from_wrenches`' ZMP to the last bit
+    on 2000 random readings (one, both or no foot loaded; any poses)."""
+    rng = np.random.default_rng(37)
+    for _ in range(2000):
+        forces = rng.normal(0.0, 60.0, (2, 3))
+        forces[:, 2] = rng.uniform(-400.0, 40.0, 2)
+        torques, sites = rng.normal(0.0, 5.0, (2, 3)), rng.normal(0.0, 1.0, (2, 3))
+        rotations = np.array([quat_to_matrix(rng.normal(0.0, 1.0, 4)) for _ in range(2)])
+        threshold, height = float(rng.uniform(0.0, 50.0)), float(rng.uniform(0.0, 0.1))
+        expected = numpy_zmp_from_wrenches(forces, torques, sites, rotations,
+                                           threshold=threshold, height=height)
+        got = compiled[0](forces, torques, sites, rotations, threshold, height)
+        if got.tobytes() != expected.tobytes():
+            return False
+    return True
+
+
+#: The F/T ZMP's choice of path (:mod:`walking.robot.compiled`).
+ZMP_STAGE = CompiledStage("F/T ZMP", _load_zmp_kernel, _zmp_same_as_numpy)
 
 #: The IMU attitude's choice of path per robot (:mod:`walking.robot.compiled`).
 IMU_STAGE = CompiledStage("IMU attitude", _load_imu_kernel, _imu_same_as_numpy)

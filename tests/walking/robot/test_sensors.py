@@ -10,10 +10,12 @@ from walking.robot.kinematics import kinematics, standing_pose
 from walking.robot.rotations import matrix_to_quat, quat_to_matrix, rot_x, rot_y, rot_z
 from walking.robot.sensors import (
     IMU_STAGE,
+    ZMP_STAGE,
     base_orientation_from_imu,
     foot_cop,
     ft_poses_from_joints,
     measured_zmp,
+    numpy_zmp_from_wrenches,
     tilt_of,
     waist_rotation_from_imu,
     zmp_from_wrenches,
@@ -129,6 +131,20 @@ def test_the_waist_rotation_from_the_imu_is_the_numpy_one_to_the_bit(monkeypatch
     assert IMU_STAGE.path(KIN) == "numpy"
     assert (waist_rotation_from_imu(KIN, readings[0]).tobytes()
             == quat_to_matrix(base_orientation_from_imu(KIN, readings[0])).tobytes())
+
+
+def test_the_compiled_zmp_is_the_numpy_one_to_the_bit():
+    rng = np.random.default_rng(8)
+    compiled = ZMP_STAGE.path() == "compiled"
+    for _ in range(500):
+        forces = rng.normal(0.0, 50.0, (2, 3))
+        forces[:, 2] = rng.uniform(-300.0, 30.0, 2)
+        args = (forces, rng.normal(0.0, 4.0, (2, 3)), rng.normal(size=(2, 3)),
+                np.array([quat_to_matrix(rng.normal(size=4)) for _ in range(2)]))
+        expected = numpy_zmp_from_wrenches(*args, threshold=20.0, height=0.03)
+        got = zmp_from_wrenches(*args, threshold=20.0, height=0.03)
+        assert np.array_equal(got, expected, equal_nan=True)
+        assert not compiled or got.tobytes() == expected.tobytes()
 
 
 def test_an_upright_waist_reads_comans_imu_mounting():
