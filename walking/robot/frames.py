@@ -230,7 +230,9 @@ def _same_as_numpy(kin: RobotKinematics, mass_map: MassMap, compiled: tuple) -> 
         Rw = quat_to_matrix(quat)
         forces = rng.normal(0.0, 50.0, (2, 3))
         forces[:, 2] = rng.uniform(-300.0, 20.0, 2)
-        args = (q, Rw, forces, rng.normal(0.0, 5.0, (2, 3)), n % 2, rng.normal(0.0, 1.0, 3),
+        planned_ankle = rng.normal(0.0, 1.0, 3)
+        planned_ankle.setflags(write=n % 3 == 0)  # mostly read-only, as a rig's is
+        args = (q, Rw, forces, rng.normal(0.0, 5.0, (2, 3)), n % 2, planned_ankle,
                 float(rng.uniform(-np.pi, np.pi)))
         fk = [leg_fk(leg, q[leg.indices]) for leg in kin.legs]  # numpy: new joints
         expected = numpy_measure(kin, mass_map, *args)

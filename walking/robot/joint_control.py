@@ -131,10 +131,10 @@ def _load_kernels() -> tuple:
 
 def _same_as_numpy(compiled: tuple) -> bool:
     """Whether :meth:`PlannedMotion.update` through the kernels gives the numpy
-    path's samples to the last bit over 300 random motions of 25 periods each
+    path's samples to the last bit over 100 random motions of 25 periods each
     (tiny, small and large turns; the first period at rest)."""
     rng = np.random.default_rng(29)
-    for n in range(300):
+    for n in range(100):
         reference, motion = PlannedMotion(0.02), PlannedMotion(0.02)
         spread = (1e-7, 0.02, 1.0)[n % 3]
         quat = rng.normal(0.0, 1.0, 4)

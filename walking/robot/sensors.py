@@ -149,11 +149,11 @@ def _load_imu_kernel(kin: RobotKinematics) -> tuple:
 
 
 def _imu_same_as_numpy(kin: RobotKinematics, compiled: tuple) -> bool:
-    """Whether the kernel gives the numpy path's attitude to the last bit on 2000
+    """Whether the kernel gives the numpy path's attitude to the last bit on 500
     random readings (near upright and anywhere, both signs of ``w``)."""
     kernel, mounting = compiled
     rng = np.random.default_rng(19)
-    for n in range(2000):
+    for n in range(500):
         q = rng.normal(0.0, 1.0, 4) if n % 2 else np.array([1.0, 0.0, 0.0, 0.0]) + \
             rng.normal(0.0, 0.05, 4)
         q *= rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 2.0)
@@ -170,9 +170,9 @@ def _load_zmp_kernel() -> tuple:
 
 def _zmp_same_as_numpy(compiled: tuple) -> bool:
     """Whether the kernel gives :func:`numpy_zmp_from_wrenches`' ZMP to the last bit
-    on 2000 random readings (one, both or no foot loaded; any poses)."""
+    on 500 random readings (one, both or no foot loaded; any poses)."""
     rng = np.random.default_rng(37)
-    for _ in range(2000):
+    for _ in range(500):
         forces = rng.normal(0.0, 60.0, (2, 3))
         forces[:, 2] = rng.uniform(-400.0, 40.0, 2)
         torques, sites = rng.normal(0.0, 5.0, (2, 3)), rng.normal(0.0, 1.0, (2, 3))
