@@ -34,6 +34,7 @@ from walking.control.mpc import PlaneReferences, WalkingMpc
 from walking.control.qp import QPSOLVERS_PREFIX, available_solvers
 from walking.exceptions import SolverError
 from walking.framework import WalkingFramework
+from walking.robot.ankle_compliance import FOOT_DAMPING_STAGE
 from walking.robot.frames import MEASURE_STAGE
 from walking.robot.ik import IK_STAGE
 from walking.robot.joint_control import MOTION_STAGE
@@ -251,7 +252,7 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
     kin = setup.kinematics
     paths = {"IK": IK_STAGE.path(kin), "measurement": MEASURE_STAGE.path(kin, setup.mass_map),
              "IMU attitude": IMU_STAGE.path(kin), "F/T ZMP": ZMP_STAGE.path(),
-             "planned motion": MOTION_STAGE.path()}
+             "planned motion": MOTION_STAGE.path(), "foot damping": FOOT_DAMPING_STAGE.path()}
     with tempfile.TemporaryDirectory() as tmp:
         metrics, clock, trial_cpu, trial_wall = _timed_trial(short, Path(tmp) / "trial")
     simulated, n = metrics["simulated_s"], max(clock.cycles, 1)

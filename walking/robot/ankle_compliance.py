@@ -22,7 +22,8 @@ those, either way round (``walking.robot.kinematics`` checks it), and
 ``RobotKinematics.ankle_joints`` gives the joints and the signs that turn the
 offsets into their targets.
 
-Proprioception only: F/T readings and the plan; nothing of the terrain. numpy only.
+Proprioception only: F/T readings and the plan; nothing of the terrain. numpy, or
+compiled where that is bit for bit (:data:`FOOT_DAMPING_STAGE`).
 
 Conventions (``walking.robot.sensors``): the raw F/T readings (per foot, in the
 F/T site frame, about the site, which lies ``height`` above the sole, under the
@@ -32,6 +33,8 @@ ankle) are minus the ground wrench.
 from dataclasses import dataclass
 
 import numpy as np
+
+from walking.robot.compiled import CompiledStage
 
 
 @dataclass(frozen=True)
@@ -91,6 +94,16 @@ def planned_points(cops: np.ndarray, soles: np.ndarray, foot_yaws: np.ndarray,
         foot_yaws: Planned foot headings (2,) [rad].
         sole_offsets: Sole centre from the ankle (the site) in each foot frame (2, 2) [m].
     """
+    compiled = FOOT_DAMPING_STAGE()
+    if compiled is not None:
+        return compiled[0][0](*(np.ascontiguousarray(a, dtype=float) for a in (
+            cops, soles, foot_yaws, sole_offsets)))
+    return numpy_planned_points(cops, soles, foot_yaws, sole_offsets)
+
+
+def numpy_planned_points(cops: np.ndarray, soles: np.ndarray, foot_yaws: np.ndarray,
+                         sole_offsets: np.ndarray) -> np.ndarray:
+    """:func:`planned_points` with numpy, the reference."""
     d = np.asarray(cops, dtype=float)[:, :2] - np.asarray(soles, dtype=float)[:, :2]
     c, s = np.cos(foot_yaws), np.sin(foot_yaws)
     local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
@@ -121,6 +134,19 @@ class AnkleCompliance:
             dt: Control period [s].
         """
         g = self.gains
+        compiled = FOOT_DAMPING_STAGE()
+        if compiled is not None:
+            self.offsets = compiled[0][1](
+                *(np.ascontiguousarray(a, dtype=float) for a in (forces, torques, points)),
+                self.offsets, float(self.height), float(g.damping_nms), float(g.leak_s),
+                float(g.air_leak_s), float(g.contact_n), float(g.max_rad), float(dt))
+            return self.offsets.copy()
+        return self._numpy_update(forces, torques, points, dt)
+
+    def _numpy_update(self, forces: np.ndarray, torques: np.ndarray, points: np.ndarray,
+                      dt: float) -> np.ndarray:
+        """:meth:`update` with numpy, the reference."""
+        g = self.gains
         error, normal = torque_errors(forces, torques, points, self.height)
         loaded = normal > g.contact_n
         rate = np.where(loaded[:, None], error / g.damping_nms, 0.0)
@@ -129,3 +155,40 @@ class AnkleCompliance:
         self.offsets = (self.offsets + dt * rate) / (1.0 + dt / leak)
         self.offsets = np.clip(self.offsets, -g.max_rad, g.max_rad)
         return self.offsets.copy()
+
+
+def _load_kernels() -> tuple:
+    """The compiled foot damping (importing it compiles it); the same for every robot."""
+    from walking.robot.ankle_kernel import ankle_update_kernel, planned_points_kernel
+    return ((planned_points_kernel, ankle_update_kernel),)
+
+
+def _same_as_numpy(compiled: tuple) -> bool:
+    """Whether the kernels give :func:`numpy_planned_points`' points and the numpy
+    update's offsets to the last bit over 300 random runs of 20 periods (feet loaded
+    and in the air, offsets clipped and free)."""
+    points_kernel = compiled[0][0]
+    rng = np.random.default_rng(41)
+    for n in range(300):
+        gains = ComplianceGains(max_rad=(0.1, 0.02)[n % 2])
+        reference, kernel = AnkleCompliance(gains, 0.03), AnkleCompliance(gains, 0.03)
+        for _ in range(20):
+            cops, soles = rng.normal(0.0, 0.5, (2, 3)), rng.normal(0.0, 0.5, (2, 3))
+            yaws, offsets = rng.uniform(-4.0, 4.0, 2), rng.normal(0.0, 0.05, (2, 2))
+            points = numpy_planned_points(cops, soles, yaws, offsets)
+            if points_kernel(cops, soles, yaws, offsets).tobytes() != points.tobytes():
+                return False
+            forces = rng.normal(0.0, 40.0, (2, 3))
+            forces[:, 2] = rng.uniform(-300.0, 20.0, 2)
+            torques, dt = rng.normal(0.0, 6.0, (2, 3)), float(rng.uniform(0.002, 0.05))
+            expected = reference._numpy_update(forces, torques, points, dt)
+            kernel.offsets = compiled[0][1](
+                forces, torques, points, kernel.offsets, 0.03, gains.damping_nms,
+                gains.leak_s, gains.air_leak_s, gains.contact_n, gains.max_rad, dt)
+            if kernel.offsets.tobytes() != expected.tobytes():
+                return False
+    return True
+
+
+#: The foot damping's choice of path (:mod:`walking.robot.compiled`).
+FOOT_DAMPING_STAGE = CompiledStage("foot damping", _load_kernels, _same_as_numpy)
