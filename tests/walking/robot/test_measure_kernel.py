@@ -4,19 +4,13 @@ last bit, and ``walking.robot.frames`` takes it only where it is."""
 import numpy as np
 import pytest
 
-from walking.robot.description import load_description
 from walking.robot.frames import MEASURE_STAGE, measure, numpy_measure
-from walking.robot.kinematics import _LAST_FK, kinematics, leg_fk, standing_pose
-from walking.robot.mass_map import BodyGeometry, MassMap
+from walking.robot.kinematics import _LAST_FK, leg_fk, standing_pose
+from walking.robot.mass_map import MassMap
 from walking.robot.rotations import quat_to_matrix
 
-KIN = kinematics(load_description())  # COMAN
-GEOMETRY = BodyGeometry(
-    sole_offsets=np.array([[0.03, 0.0], [0.03, 0.0]]), ankle_height=0.09, waist_height=0.48,
-    hips=np.array([leg.hip for leg in KIN.legs]),
-    leg_com_offsets=np.array([[0.0345, 0.001], [0.0345, -0.001]]),
-    torso_com_offset=np.array([0.009, 0.0]), leg_masses=np.array([6.42, 6.42]),
-    torso_mass=18.62)
+from .test_frames import GEOMETRY, KIN  # COMAN, and figures of its build
+
 MAPS = (MassMap.three_mass(GEOMETRY), MassMap.lipm(GEOMETRY, np.array([0.019, 0.0])))
 FIELDS = ("waist", "waist_yaw", "waist_rotation", "ankles", "foot_yaws", "masses", "zmp")
 
