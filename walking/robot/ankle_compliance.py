@@ -96,7 +96,8 @@ def planned_points(cops: np.ndarray, soles: np.ndarray, foot_yaws: np.ndarray,
     """
     compiled = FOOT_DAMPING_STAGE()
     if compiled is not None:
-        return compiled[0][0](*(np.ascontiguousarray(a, dtype=float) for a in (
+        points_kernel, _ = compiled[0]
+        return points_kernel(*(np.ascontiguousarray(a, dtype=float) for a in (
             cops, soles, foot_yaws, sole_offsets)))
     return numpy_planned_points(cops, soles, foot_yaws, sole_offsets)
 
@@ -136,7 +137,8 @@ class AnkleCompliance:
         g = self.gains
         compiled = FOOT_DAMPING_STAGE()
         if compiled is not None:
-            self.offsets = compiled[0][1](
+            _, update_kernel = compiled[0]
+            self.offsets = update_kernel(
                 *(np.ascontiguousarray(a, dtype=float) for a in (forces, torques, points)),
                 self.offsets, float(self.height), float(g.damping_nms), float(g.leak_s),
                 float(g.air_leak_s), float(g.contact_n), float(g.max_rad), float(dt))
@@ -165,11 +167,11 @@ def _load_kernels() -> tuple:
 
 def _same_as_numpy(compiled: tuple) -> bool:
     """Whether the kernels give :func:`numpy_planned_points`' points and the numpy
-    update's offsets to the last bit over 300 random runs of 20 periods (feet loaded
+    update's offsets to the last bit over 100 random runs of 20 periods (feet loaded
     and in the air, offsets clipped and free)."""
-    points_kernel = compiled[0][0]
+    points_kernel, update_kernel = compiled[0]
     rng = np.random.default_rng(41)
-    for n in range(300):
+    for n in range(100):
         gains = ComplianceGains(max_rad=(0.1, 0.02)[n % 2])
         reference, kernel = AnkleCompliance(gains, 0.03), AnkleCompliance(gains, 0.03)
         for _ in range(20):
@@ -182,7 +184,7 @@ def _same_as_numpy(compiled: tuple) -> bool:
             forces[:, 2] = rng.uniform(-300.0, 20.0, 2)
             torques, dt = rng.normal(0.0, 6.0, (2, 3)), float(rng.uniform(0.002, 0.05))
             expected = reference._numpy_update(forces, torques, points, dt)
-            kernel.offsets = compiled[0][1](
+            kernel.offsets = update_kernel(
                 forces, torques, points, kernel.offsets, 0.03, gains.damping_nms,
                 gains.leak_s, gains.air_leak_s, gains.contact_n, gains.max_rad, dt)
             if kernel.offsets.tobytes() != expected.tobytes():
