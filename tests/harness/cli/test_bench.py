@@ -29,6 +29,10 @@ def test_bench_humanoid_json_has_factors_and_a_breakdown_that_adds_up():
                                     rel=1e-9)
     assert data["cycle_over_physics_for"] == pytest.approx({"25x": ceiling / 25,
                                                             "30x": ceiling / 30})
+    # which path each compiled stage took (numpy without numba, or where it differs)
+    assert set(data["compiled_stages"]) == {"IK", "measurement", "IMU attitude", "F/T ZMP",
+                                            "planned motion", "foot damping"}
+    assert set(data["compiled_stages"].values()) <= {"compiled", "numpy"}
 
 
 def test_bench_rejects_an_unknown_benchmark_and_a_model_plant_walk_for_humanoid():
