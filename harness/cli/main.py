@@ -18,9 +18,19 @@ import typer
 
 from harness.config.files import base_files, load_experiment
 from harness.config.schema import ConfigError, Experiment
+from walking.robot.compiled import switched_on
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Three-mass-model walking (Kasaei et al. 2021) against a LIPM baseline.")
+
+@app.callback()
+def _environment() -> None:
+    """Refuse a ``TMH_COMPILED`` that names no stage before any work."""
+    try:
+        switched_on("IK")
+    except ValueError as error:
+        _fail(str(error))
+
 
 #: ``tmh run``'s exit code is this plus the number of trials that errored ...
 ERRORED_EXIT_BASE = 100

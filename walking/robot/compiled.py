@@ -4,10 +4,11 @@ A stage (the IK, :mod:`walking.robot.ik`; the measurement,
 :mod:`walking.robot.frames`) has a numpy path, the reference, and numba kernels
 that do the same operations in the same order (:mod:`walking.robot.kernel_ops`).
 :class:`CompiledStage` decides, once per robot and process, whether the kernels
-run: not where the environment sets ``TMH_COMPILED=0``, not where numba is
-missing (it is the optional ``compiled`` extra), and only after comparing them
-with the numpy path to the last bit on random inputs, since another CPU or BLAS
-kernel may round small products in another order. :meth:`CompiledStage.path` says
+run: not where the environment switches the stage off (``TMH_COMPILED``, see
+:data:`STAGES`), not where numba is missing (it is the optional ``compiled``
+extra), and only after comparing them with the numpy path to the last bit on
+random inputs, since another CPU or BLAS kernel may round small products in
+another order. :meth:`CompiledStage.path` says
 which path a stage takes.
 """
 
@@ -18,6 +19,28 @@ from collections.abc import Callable
 import numpy as np
 
 _LOG = logging.getLogger(__name__)
+
+#: Every compiled stage, by name. ``TMH_COMPILED`` switches them: ``0`` none (every
+#: stage runs its numpy path), unset or ``1`` all, or a comma-separated list of
+#: these names, the only ones that may run compiled (``TMH_COMPILED=IK`` keeps the
+#: rest on numpy: how ``benchmarks/compiled_stages.py`` measures what each buys).
+STAGES = ("IK", "measurement", "IMU attitude", "F/T ZMP", "planned motion", "foot damping")
+
+
+def switched_on(name: str) -> bool:
+    """Whether ``TMH_COMPILED`` lets stage ``name`` run compiled (see :data:`STAGES`);
+    a name it lists that is not a stage is an error."""
+    value = os.environ.get("TMH_COMPILED", "1").strip()
+    if value in ("", "1"):
+        return True
+    if value == "0":
+        return False
+    names = {part.strip() for part in value.split(",") if part.strip()}
+    unknown = sorted(names - set(STAGES))
+    if unknown:
+        raise ValueError(f"TMH_COMPILED names no stage {', '.join(map(repr, unknown))}: "
+                         f"use 0, 1 or a comma-separated list of {', '.join(STAGES)}")
+    return name in names
 
 
 class CompiledStage:
@@ -33,6 +56,8 @@ class CompiledStage:
     """
 
     def __init__(self, name: str, load: Callable[..., tuple], same: Callable[..., bool]):
+        if name not in STAGES:
+            raise ValueError(f"{name!r} is not in walking.robot.compiled.STAGES")
         self.name, self._load, self._same = name, load, same
         self._chosen: dict[tuple, tuple] = {}
         #: Per robot (its tables' bytes): whether the kernels passed the check.
@@ -60,7 +85,7 @@ class CompiledStage:
         """The kernels where they may run: not switched off, numba importable, and
         bit for bit the numpy path (checked once per robot and process: a copy of
         the robot has the same tables)."""
-        if os.environ.get("TMH_COMPILED", "1") == "0":
+        if not switched_on(self.name):
             return None
         try:
             compiled = self._load(*robot)

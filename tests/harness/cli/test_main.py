@@ -55,6 +55,10 @@ def test_bad_input_exits_2_before_any_work(tmp_path):
                                  "--out", str(tmp_path / "runs"), "--set", "model=cart"])
     assert result.exit_code == 2 and "model" in result.stderr
     assert not (tmp_path / "runs").exists()
+    result = runner.invoke(app, ["run", str(ROOT / "experiments/tracking.toml"),
+                                 "--out", str(tmp_path / "runs")], env={"TMH_COMPILED": "ik"})
+    assert result.exit_code == 2 and "TMH_COMPILED names no stage 'ik'" in result.stderr
+    assert not (tmp_path / "runs").exists()
 
 
 def test_validate_and_schema():

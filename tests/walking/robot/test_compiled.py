@@ -2,8 +2,9 @@
 runs once per robot (its tables), not per object."""
 
 import numpy as np
+import pytest
 
-from walking.robot.compiled import CompiledStage
+from walking.robot.compiled import STAGES, CompiledStage, switched_on
 
 
 class _Robot:
@@ -21,7 +22,7 @@ def _stage(checks, passes=True, load_error=False):
         checks.append(robot)
         return passes
 
-    return CompiledStage("test", load, same)
+    return CompiledStage("IK", load, same)  # a stage's name, fake kernels
 
 
 def test_the_check_runs_once_per_robot_and_its_answer_is_kept():
@@ -46,3 +47,15 @@ def test_the_environment_switches_every_stage_off(monkeypatch):
     monkeypatch.setenv("TMH_COMPILED", "0")
     checks = []
     assert _stage(checks).path(_Robot([1.0])) == "numpy" and not checks
+
+
+def test_the_environment_can_name_the_stages_that_run_compiled(monkeypatch):
+    monkeypatch.setenv("TMH_COMPILED", "IK, measurement")
+    assert [switched_on(name) for name in STAGES] == [True, True, False, False, False, False]
+    monkeypatch.setenv("TMH_COMPILED", "1")
+    assert all(map(switched_on, STAGES))
+    monkeypatch.setenv("TMH_COMPILED", "ik")  # names are the stages' own
+    with pytest.raises(ValueError, match="no stage 'ik'"):
+        switched_on("IK")
+    with pytest.raises(ValueError, match="not in"):
+        CompiledStage("no such stage", lambda: (), lambda compiled: True)
