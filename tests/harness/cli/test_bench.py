@@ -7,6 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli.main import app
+from walking.robot.compiled import STAGES
 
 
 def test_bench_humanoid_json_has_factors_and_a_breakdown_that_adds_up():
@@ -30,8 +31,7 @@ def test_bench_humanoid_json_has_factors_and_a_breakdown_that_adds_up():
     assert data["cycle_over_physics_for"] == pytest.approx({"25x": ceiling / 25,
                                                             "30x": ceiling / 30})
     # which path each compiled stage took (numpy without numba, or where it differs)
-    assert set(data["compiled_stages"]) == {"IK", "measurement", "IMU attitude", "F/T ZMP",
-                                            "planned motion", "foot damping"}
+    assert tuple(data["compiled_stages"]) == STAGES  # every stage, loaded before timing
     assert set(data["compiled_stages"].values()) <= {"compiled", "numpy"}
 
 
