@@ -197,7 +197,8 @@ def compare_stage(legs, samples: int) -> None:
     targets about the standing pose."""
     from walking.robot.command import PoseTargets
     from walking.robot.ik import numpy_joint_targets_of
-    from walking.robot.ik_kernel import joint_targets_kernel, leg_table
+    from walking.robot.ik_kernel import joint_targets_kernel
+    from walking.robot.kernel_ops import leg_table
     from walking.robot.kinematics import standing_pose
 
     kin = kinematics(load_description())

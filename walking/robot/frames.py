@@ -200,14 +200,10 @@ def _load_kernels(kin: RobotKinematics, mass_map: MassMap) -> tuple:
     compiles it): the legs table, the joint indices, the hips (2, 3), the leg
     masses' offsets (2, 2), the torso mass's offset (2,) and the F/T's contact
     threshold and height."""
-    from walking.robot.measure_kernel import (
-        legs_kernel,
-        legs_table,
-        masses_zmp_kernel,
-        plan_frame_kernel,
-    )
+    from walking.robot.kernel_ops import leg_table
+    from walking.robot.measure_kernel import legs_kernel, masses_zmp_kernel, plan_frame_kernel
     g = mass_map.geometry
-    return ((legs_kernel, plan_frame_kernel, masses_zmp_kernel), *legs_table(kin.legs),
+    return ((legs_kernel, plan_frame_kernel, masses_zmp_kernel), *leg_table(kin.legs),
             *(np.ascontiguousarray(a, dtype=float)
               for a in (g.hips, g.leg_com_offsets, mass_map.torso_offset)),
             np.array([kin.contact_threshold, kin.ft_height], dtype=float))

@@ -89,7 +89,8 @@ def ik_path(kin: RobotKinematics) -> str:
 
 def _load_kernel(kin: RobotKinematics) -> tuple:
     """The compiled IK and ``kin``'s leg tables (importing it compiles it)."""
-    from walking.robot.ik_kernel import joint_targets_kernel, leg_table
+    from walking.robot.ik_kernel import joint_targets_kernel
+    from walking.robot.kernel_ops import leg_table
     return (joint_targets_kernel, *leg_table(kin.legs))
 
 

@@ -27,7 +27,16 @@ import math
 import numpy as np
 from numba import njit
 
-from walking.robot.kernel_ops import product, rotation
+from walking.robot.kernel_ops import (
+    HIP,
+    LOWER,
+    SHANK,
+    SIGNS,
+    THIGH,
+    UPPER,
+    product,
+    rotation,
+)
 
 
 @njit(cache=True)
@@ -76,8 +85,8 @@ def joint_targets_kernel(waist, waist_yaw, ankles, foot_yaws, roll, pitch, base,
         foot_yaws: Foot headings (k, 2) [rad].
         roll, pitch: The waist's tilt reference [rad].
         base: The joint vector the legs' angles are written into (n,) [rad].
-        legs: Per leg (2, 23): hip centre (3) [m], signs (6), lower and upper
-            limits (6 each) [rad], thigh and shank [m] (:func:`leg_table`).
+        legs: Per leg its figures (2, 24)
+            (:func:`walking.robot.kernel_ops.leg_table`).
         indices: Per leg its joints' places in the joint vector (2, 6).
 
     Returns:
@@ -100,16 +109,7 @@ def joint_targets_kernel(waist, waist_yaw, ankles, foot_yaws, roll, pitch, base,
                 relative[r] = R_wT[r, 0] * d[0] + R_wT[r, 1] * d[1] + R_wT[r, 2] * d[2]
             R_f = product(R_wT, rotation(2, foot_yaws[j, i]))
             g = legs[i]
-            exact = _solve_leg(g[0:3], g[3:9], g[9:15], g[15:21], g[21], g[22], relative,
-                               R_f, q[j], indices[i]) and exact
+            exact = _solve_leg(g[HIP], g[SIGNS], g[LOWER], g[UPPER], g[THIGH], g[SHANK],
+                               relative, R_f, q[j], indices[i]) and exact
     return q, exact
 
-
-def leg_table(legs) -> tuple[np.ndarray, np.ndarray]:
-    """The kernel's leg arrays of (left, right) :class:`LegGeometry`: (2, 23) and
-    the joint indices (2, 6) (see :func:`joint_targets_kernel`)."""
-    table = np.zeros((len(legs), 23))
-    for i, g in enumerate(legs):
-        table[i, :21] = np.concatenate([g.hip, g.signs, g.lower, g.upper])
-        table[i, 21:23] = g.thigh, g.shank
-    return table, np.array([g.indices for g in legs], dtype=np.int64)

@@ -61,6 +61,16 @@ def matvec(A, v):
 
 
 @njit(cache=True)
+def row_times_transposed(d, M):
+    """``d @ M.T`` of one row ``d`` (3,) of a matrix product (each row's products
+    added in order with fma)."""
+    out = np.empty(3)
+    for j in range(3):
+        out[j] = fma(d[2], M[j, 2], fma(d[1], M[j, 1], d[0] * M[j, 0]))
+    return out
+
+
+@njit(cache=True)
 def point_to_plan(d, target, turn):
     """``target + d @ turn.T`` of one point's offset ``d`` (3,) from the anchor
     (:meth:`walking.robot.frames.PlanFrame.point` of one point: a matrix-vector
@@ -127,3 +137,19 @@ def matrix_to_quat(M):
         for r in range(4):
             q[r] = -q[r]
     return q
+
+
+#: The columns of :func:`leg_table`'s rows: the hip centre (3) [m], the joints'
+#: signs (6), their lower and upper limits (6 each) [rad], thigh, shank and ankle
+#: to F/T site [m].
+HIP, SIGNS, LOWER, UPPER = slice(0, 3), slice(3, 9), slice(9, 15), slice(15, 21)
+THIGH, SHANK, ANKLE_TO_FT = 21, 22, 23
+
+
+def leg_table(legs) -> tuple[np.ndarray, np.ndarray]:
+    """The kernels' arrays of (left, right) :class:`~walking.robot.kinematics.LegGeometry`:
+    one row of figures per leg (2, 24) (columns: :data:`HIP` ...) and the joints'
+    places in the joint vector (2, 6)."""
+    table = np.array([[*g.hip, *g.signs, *g.lower, *g.upper, g.thigh, g.shank, g.ankle_to_ft]
+                      for g in legs], dtype=float)
+    return table, np.array([g.indices for g in legs], dtype=np.int64)

@@ -29,31 +29,33 @@ import numpy as np
 from numba import njit
 
 from walking.robot.kernel_ops import (
-    fma,
+    ANKLE_TO_FT,
+    SHANK,
+    SIGNS,
+    THIGH,
     matrix_to_quat,
     matvec,
     point_to_plan,
     product,
     quat_to_matrix,
     rotation,
+    row_times_transposed,
 )
-
-# legs table columns: hip (3), signs (6), thigh, shank, ankle to F/T
-_HIP, _SIGNS, _THIGH, _SHANK, _FT = slice(0, 3), slice(3, 9), 9, 10, 11
 
 
 @njit(cache=True)
 def _leg_fk(g, q):
     """:func:`walking.robot.kinematics.leg_fk` of one leg (``g``: its row of the
-    legs table): the ankle (3,) and foot rotation (3, 3) in the waist frame."""
-    signs = g[_SIGNS]
+    :func:`walking.robot.kernel_ops.leg_table`): the ankle (3,) and foot rotation
+    (3, 3) in the waist frame."""
+    signs = g[SIGNS]
     a = np.empty(6)
     for j in range(6):
         a[j] = q[j] * signs[j]
     R_hip = product(product(rotation(1, a[0]), rotation(0, a[1])), rotation(2, a[2]))
     R_shank = product(R_hip, rotation(1, a[3]))
     ankle = np.empty(3)
-    thigh, shank = g[_THIGH], g[_SHANK]
+    thigh, shank = g[THIGH], g[SHANK]
     for r in range(3):  # R @ (0, 0, -l) is -l R[:, 2] whatever the order of the sum
         ankle[r] = (g[r] + R_hip[r, 2] * -thigh) + R_shank[r, 2] * -shank
     R_foot = product(product(R_shank, rotation(0, a[4])), rotation(1, a[5]))
@@ -63,10 +65,11 @@ def _leg_fk(g, q):
 @njit(cache=True)
 def legs_kernel(q, Rw, legs, indices):
     """Both legs' forward kinematics from the joints ``q`` (n,) [rad] and the
-    waist's attitude ``Rw`` (3, 3); ``legs`` (2, 12) and ``indices`` (2, 6) from
-    :func:`legs_table`. Returns the ankles (2, 3) and foot rotations (2, 3, 3) in
-    the waist frame (:func:`walking.robot.kinematics.leg_fk`), and turned by
-    ``Rw``: the ankles (2, 3), the foot rotations (2, 3, 3) and the F/T sites (2, 3)."""
+    waist's attitude ``Rw`` (3, 3); ``legs`` (2, 24) and ``indices`` (2, 6) from
+    :func:`walking.robot.kernel_ops.leg_table`. Returns the ankles (2, 3) and foot
+    rotations (2, 3, 3) in the waist frame (:func:`walking.robot.kinematics.leg_fk`),
+    and turned by ``Rw``: the ankles (2, 3), the foot rotations (2, 3, 3) and the
+    F/T sites (2, 3)."""
     fk_ankles, fk_feet = np.empty((2, 3)), np.empty((2, 3, 3))
     ankles, feet, fts = np.empty((2, 3)), np.empty((2, 3, 3)), np.empty((2, 3))
     chain = np.empty(6)
@@ -77,17 +80,17 @@ def legs_kernel(q, Rw, legs, indices):
         ankles[i] = matvec(Rw, fk_ankles[i])
         feet[i] = product(Rw, fk_feet[i])
         for r in range(3):
-            fts[i, r] = ankles[i, r] - feet[i, r, 2] * legs[i, _FT]
+            fts[i, r] = ankles[i, r] - feet[i, r, 2] * legs[i, ANKLE_TO_FT]
     return fk_ankles, fk_feet, ankles, feet, fts
 
 
 @njit(cache=True)
 def _rows_to_plan(d, target, turn):
-    """One row of ``target + D @ turn.T`` for a (k, 3) ``D`` (a matrix product: each
-    row's products added in order with fma)."""
+    """One row of ``target + D @ turn.T`` for a (k, 3) ``D``."""
+    turned = row_times_transposed(d, turn)
     out = np.empty(3)
     for j in range(3):
-        out[j] = target[j] + fma(d[2], turn[j, 2], fma(d[1], turn[j, 1], d[0] * turn[j, 0]))
+        out[j] = target[j] + turned[j]
     return out
 
 
@@ -101,14 +104,11 @@ def plan_frame_kernel(anchor, target, turn, Rw, ankles, feet, fts, hips):
     waist_rotation = product(turn, Rw)
     plan_ankles, plan_fts, plan_hips = np.empty((2, 3)), np.empty((2, 3)), np.empty((2, 3))
     plan_feet = np.empty((2, 3, 3))
-    RwT = Rw.T
     for i in range(2):
         plan_ankles[i] = _rows_to_plan(ankles[i] - anchor, target, turn)
         plan_fts[i] = _rows_to_plan(fts[i] - anchor, target, turn)
         plan_feet[i] = product(turn, feet[i])
-        hip = np.empty(3)
-        for j in range(3):  # a row of hips @ Rw.T: a matrix product, fma in order
-            hip[j] = fma(hips[i, 2], RwT[2, j], fma(hips[i, 1], RwT[1, j], hips[i, 0] * RwT[0, j]))
+        hip = row_times_transposed(hips[i], Rw)  # a row of hips @ Rw.T
         plan_hips[i] = _rows_to_plan(hip - anchor, target, turn)
     return waist, waist_rotation, plan_ankles, plan_feet, plan_hips, plan_fts
 
@@ -163,10 +163,3 @@ def imu_kernel(quat_imu, imu_in_root):
     R = product(quat_to_matrix(quat_imu), imu_in_root.T)
     return quat_to_matrix(matrix_to_quat(R))
 
-
-def legs_table(legs) -> tuple[np.ndarray, np.ndarray]:
-    """The kernels' leg arrays of (left, right) :class:`LegGeometry`: (2, 12) (hip,
-    signs, thigh, shank, ankle to F/T site) and the joint indices (2, 6)."""
-    table = np.array([[*g.hip, *g.signs, g.thigh, g.shank, g.ankle_to_ft] for g in legs],
-                     dtype=float)
-    return table, np.array([g.indices for g in legs], dtype=np.int64)

@@ -241,8 +241,9 @@ class MujocoHumanoid:
         """Scale each servo's stiffness (n_joints,) from its nominal kp, and its damping
         kv by the square root of that (the same damping ratio on the same inertia),
         from the next physics step on; :meth:`reset` restores the nominal gains."""
-        key = np.asarray(scale).tobytes()
-        if key == self._stiffness and np.shape(scale) == (self._n,):
+        scale = np.asarray(scale, dtype=float)
+        key = scale.tobytes()
+        if key == self._stiffness and scale.shape == (self._n,):
             return  # as set last (most periods): nothing to write
         scale = self._check(scale, "stiffness scales")
         if np.any(scale <= 0):
@@ -252,7 +253,7 @@ class MujocoHumanoid:
         m.actuator_gainprm[self._servo, 0] = kp
         m.actuator_biasprm[self._servo, 1] = -kp
         m.actuator_biasprm[self._servo, 2] = -kv
-        self._stiffness = key if scale.dtype == np.float64 else None
+        self._stiffness = key
 
     def _check(self, values: np.ndarray, what: str, rows: bool = False) -> np.ndarray:
         a = np.asarray(values, dtype=float)
