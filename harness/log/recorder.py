@@ -2,9 +2,11 @@
 
 A channel's JSON schema is Foxglove's where the schema name is a Foxglove type,
 else derived from its first message, so every topic is self-describing in other
-MCAP tools. Chunks are zstd-compressed (level 1, :class:`_ZstdLevel1`) and flushed
-about every simulated second, and ``finish`` runs on exit however the trial ends,
-so an interrupted run still leaves a readable prefix.
+MCAP tools. The file is written by :class:`~harness.log.mcap_writer.McapWriter`
+(mcap's own Writer's bytes, at a fraction of its cost per message): chunks are
+zstd-compressed at level 1 and flushed about every simulated second, and ``finish``
+runs on exit however the trial ends, so an interrupted run still leaves a readable
+prefix.
 """
 
 import json
@@ -12,39 +14,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-import mcap.writer
 import numpy as np
 import orjson
-import zstandard
 from mcap.well_known import MessageEncoding, SchemaEncoding
-from mcap.writer import CompressionType, Writer
 
 from harness.log.foxglove import SCHEMAS as FOXGLOVE_SCHEMAS
-
-
-class _ZstdLevel1:
-    """``zstandard`` as mcap's ``Writer`` sees it, compressing at level 1.
-
-    The Writer compresses each chunk with ``zstandard.compress``, whose level (3) it
-    does not let one choose. On our logs level 1 is three times faster (620 against
-    210 MB/s on this machine) and compresses as well (5.2 against 4.6), and chunk
-    compression is most of what writing a message costs; any reader decompresses
-    either. ``tests/harness/log/test_recorder.py`` checks that the Writer still
-    compresses through this name.
-    """
-
-    def __init__(self) -> None:
-        self._compressor = zstandard.ZstdCompressor(level=1)
-
-    def compress(self, data: bytes) -> bytes:
-        return self._compressor.compress(data)
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(zstandard, name)
-
-
-if getattr(mcap.writer, "zstandard", None) is zstandard:
-    mcap.writer.zstandard = _ZstdLevel1()
+from harness.log.mcap_writer import McapWriter
 
 #: Levels of foxglove.Log.
 LOG_LEVELS = {"debug": 1, "info": 2, "warning": 3, "error": 4, "fatal": 5}
@@ -105,7 +80,7 @@ class McapRecorder:
         """Open ``path`` for writing (it must not exist yet)."""
         self.path = Path(path)
         self._file = open(self.path, "xb")
-        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        self._writer = McapWriter(self._file)
         self._writer.start(profile="", library="tmh")
         self._channels: dict[str, int] = {}
         self._topics: dict[int, str] = {}

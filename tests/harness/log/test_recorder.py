@@ -1,14 +1,12 @@
 """MCAP recording: a real file that other readers open, with CRCs and statistics."""
 
 import json
-from pathlib import Path
 
-import mcap.writer
 import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from harness.log.recorder import McapRecorder, _ZstdLevel1, schema_of, to_jsonable
+from harness.log.recorder import McapRecorder, schema_of, to_jsonable
 
 
 def test_round_trip_with_crc_and_statistics(tmp_path):
@@ -48,16 +46,17 @@ def test_json_conversion_and_schema():
     assert schema_of(value)["properties"]["b"] == {"type": "array", "items": {"type": "integer"}}
 
 
-def test_chunks_are_compressed_at_level_one_and_read_back(tmp_path):
-    """The Writer still compresses through the module name the recorder replaces
-    (an mcap release that changed it would silently go back to level 3)."""
-    assert isinstance(mcap.writer.zstandard, _ZstdLevel1)
-    source = Path(mcap.writer.__file__).read_text()
-    assert "zstandard.compress(chunk_data)" in source
+def test_chunks_are_zstd_compressed_and_read_back(tmp_path):
+    """A chunk each simulated second, compressed (at level 1:
+    ``test_mcap_writer.py``), read back in order."""
     path = tmp_path / "a.mcap"
     with McapRecorder(path) as rec:
         for k in range(200):
             rec.log("/x", 0.02 * k, {"v": [float(k)] * 50})
     with open(path, "rb") as f:
-        values = [json.loads(m.data)["v"][0] for _, _, m in make_reader(f).iter_messages()]
+        reader = make_reader(f, validate_crcs=True)
+        chunks = reader.get_summary().chunk_indexes
+        values = [json.loads(m.data)["v"][0] for _, _, m in reader.iter_messages()]
     assert values == [float(k) for k in range(200)]
+    assert len(chunks) == 4 and {c.compression for c in chunks} == {"zstd"}
+    assert all(c.compressed_size < c.uncompressed_size / 4 for c in chunks)
