@@ -79,7 +79,7 @@ class ControlLog:
         if tel.state != self._last_state:
             rec.event(tel.time, f"{tel.state.name} (step {tel.step})")
             self._last_state = tel.state
-        message = {name: getattr(tel, name) for name in tel.__dataclass_fields__}
+        message = dict(vars(tel))  # its fields, in their order
         for name in HORIZON:
             if name in message:
                 value = message[name]

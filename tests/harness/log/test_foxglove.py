@@ -93,7 +93,7 @@ def test_builders_survive_a_json_round_trip():
     assert json.loads(json.dumps(message)) == message
 
 
-def test_body_transforms_are_frame_transforms_byte_for_byte():
+def test_body_transforms_are_frame_transforms_in_single_precision():
     rng = np.random.default_rng(0)
     names = ["pelvis", "l_foot", 'odd "%s" name', "r_foot"]
     positions = rng.normal(size=(4, 3))
@@ -103,17 +103,28 @@ def test_body_transforms_are_frame_transforms_byte_for_byte():
     quats /= np.linalg.norm(quats, axis=1, keepdims=True)
     encoder = fg.BodyTransforms("world", names)
 
+    def single(value):
+        """Every number of a decoded message rounded to single precision."""
+        if isinstance(value, dict):
+            return {k: single(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [single(v) for v in value]
+        return np.float32(value) if isinstance(value, float) else value
+
     def expected(t, positions):
-        return encode(fg.frame_transforms(t, [
+        return single(json.loads(encode(fg.frame_transforms(t, [
             ("world", n, p, (*q[1:], q[0]))
-            for n, p, q in zip(names, positions, quats, strict=True)]))
+            for n, p, q in zip(names, positions, quats, strict=True)]))))
 
     for t in (0.0, 1.25, 7.000000001):
-        assert encoder(t, positions, quats) == expected(t, positions)
+        assert single(json.loads(encoder(t, positions, quats))) == expected(t, positions)
+    assert json.loads(encoder(0.5, positions, quats))["transforms"][3]["translation"]["x"] is None
     finite = np.nan_to_num(positions)
     fg.validate("foxglove.FrameTransforms", json.loads(encoder(0.5, finite, quats)))
     strided = np.vstack([positions, positions])[::2]  # a view, as MuJoCo's data.xpos[1:] is
-    assert encoder(0.5, strided, quats) == expected(0.5, strided)
+    assert single(json.loads(encoder(0.5, strided, quats))) == expected(0.5, strided)
+    text = encoder(0.5, finite, quats).decode()
+    assert f'"x":{str(np.float32(finite[0, 0]))}' in text  # seven digits, not seventeen
 
 
 def test_entity_fields():
