@@ -998,8 +998,9 @@ class GaitPlan:
             if times.size <= 8:
                 return self._few_feet(times)
             return self._sample(times, feet_only=True)
-        s = self._on_grid(k)
-        return FeetSample(s.state, s.stance_side, s.zmp, s.feet, s.foot_yaws)
+        self._on_grid(k, views=True)  # grows the cache
+        c = self._cache  # its five fields at k (copies, as _on_grid's sample has them)
+        return FeetSample(c.state[k], c.stance_side[k], c.zmp[k], c.feet[k], c.foot_yaws[k])
 
     def _few_feet(self, times: np.ndarray) -> FeetSample:
         """:meth:`_sample` (``feet_only``) of a few times on floats: the same

@@ -74,6 +74,10 @@ class FootStabilizers:
         self.ankle = (AnkleCompliance(settings.ankle, kinematics.ft_height)
                       if settings.ankle is not None else None)
         self._ankles, self._signs = kinematics.ankle_joints()
+        # the sole's box less its edge band (F/T frame): a CoP outside is on an edge
+        leg0 = kinematics.legs[0]
+        self._inner = (leg0.sole_centre[:2] - leg0.sole_half[:2] + EDGE_BAND_M,
+                       leg0.sole_centre[:2] + leg0.sole_half[:2] - EDGE_BAND_M)
         self.stiffness = np.ones(kinematics.n_joints)
         #: Each loaded foot's measured centre of pressure in its F/T site frame (2, 2)
         #: [m] in the last period (NaN in the air).
@@ -130,9 +134,7 @@ class FootStabilizers:
         cop_error = self.cops - wanted
         self.telemetry["cop_error_m"] = cop_error
         if self.landing is not None:
-            leg0 = self.kinematics.legs[0]
-            lo = leg0.sole_centre[:2] - leg0.sole_half[:2] + EDGE_BAND_M
-            hi = leg0.sole_centre[:2] + leg0.sole_half[:2] - EDGE_BAND_M
+            lo, hi = self._inner
             cop = cop_error + wanted
             with np.errstate(invalid="ignore"):
                 edge = np.any((cop < lo) | (cop > hi), axis=1)
