@@ -192,10 +192,14 @@ def bench_recording(exp: Experiment, out: TextIO, repeats: int = 5) -> dict:
 
     A share from each pair (its two runs seconds apart) is steadier than one from
     each arm's median: a shared host's speed moves by tens of percent within an
-    hour, and both runs of a pair see the same speed. Steadier still is the loop's
-    own split (:class:`CycleClock`, the parts ``tmh bench humanoid`` prints) of
-    the runs with recording on, cycle by cycle; it leaves out what recording costs
-    outside the loop (opening the log, the static scene, the footer).
+    hour, and both runs of a pair see the same speed. The pairs alternate their
+    order (off first, then on first), so a host speeding up or slowing down favours
+    neither arm, and an untimed trial first pays what a process pays once (the
+    compiled stages' check, the code's fingerprint), which a sweep's worker pays
+    once for all its trials. Steadier still is the loop's own split
+    (:class:`CycleClock`, the parts ``tmh bench humanoid`` prints) of the runs
+    with recording on, cycle by cycle; it leaves out what recording costs outside
+    the loop (opening the log, the static scene, the footer).
     """
     def recording(enabled: bool) -> Experiment:
         return exp.model_copy(update={"recording": exp.recording.model_copy(
@@ -204,10 +208,11 @@ def bench_recording(exp: Experiment, out: TextIO, repeats: int = 5) -> dict:
     pairs: list[tuple[float, float]] = []
     loop: list[float] = []
     with tempfile.TemporaryDirectory() as tmp:
+        _timed_trial(recording(True), Path(tmp) / "warm-up")
         for k in range(repeats):
-            (_, _, off, _), (_, clock, on, _) = (
-                _timed_trial(recording(enabled), Path(tmp) / f"{enabled}-{k}")
-                for enabled in (False, True))
+            runs = {enabled: _timed_trial(recording(enabled), Path(tmp) / f"{enabled}-{k}")
+                    for enabled in ((False, True) if k % 2 == 0 else (True, False))}
+            (_, _, off, _), (_, clock, on, _) = runs[False], runs[True]
             pairs.append((off, on))
             recorded = sum(clock.cpu[part] for part in RECORDING_PARTS)
             loop.append(recorded / max(sum(clock.cpu.values()), 1e-12))

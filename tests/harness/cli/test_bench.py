@@ -47,7 +47,8 @@ def test_bench_recording_json_pairs_the_runs(monkeypatch):
     from harness.run import bench
     from harness.run.timing import RECORDING, VISUALS, CycleClock
 
-    times = iter([1.0, 1.1, 2.0, 2.4, 1.0, 1.05])  # off, on per pair (a host slowing down)
+    # a warm-up, then off, on; on, off; off, on (a host slowing down)
+    times = iter([9.0, 1.0, 1.1, 2.4, 2.0, 1.0, 1.05])
     clock = CycleClock()
     clock.cpu.update({RECORDING: 0.06, VISUALS: 0.03, "physics": 0.91})
     monkeypatch.setattr(bench, "_timed_trial",
