@@ -4,17 +4,20 @@ The file is byte for byte what ``mcap.writer.Writer`` writes for the same calls 
 its defaults (chunks of 1 MiB at most, every index, statistics and summary offsets,
 chunk CRCs), its chunks compressed by zstd at level 1 instead of 3;
 ``tests/harness/log/test_mcap_writer.py`` compares the two files. What differs is
-the cost of a message, the record a trial writes four times a control cycle: mcap's
+the cost of a message, the record a trial writes four times a control cycle. mcap's
 Writer builds a ``Message`` and writes it in ten small writes through Python
-frames (6-9 us a message on the humanoid), and then each message index entry in
-two more. Here a message's header is one ``struct`` call into the chunk's
-``bytearray``, and a channel's message index one more per chunk. The rarer records
-(header, schemas, channels, attachments, metadata, chunks and the summary) are
-written by ``mcap.records`` itself.
+frames, copies each chunk three times, and writes each message index entry in two
+more writes. Here a message's header is one ``struct`` call, the chunk a list of
+pieces joined once, its compressed data written without a copy into its record,
+and a channel's message index one pack per chunk (``python
+benchmarks/mcap_writer.py``: 3.1 against 7.0 us a message on a walk_forward log).
+The other records (header, schemas, channels, attachments, metadata and the
+summary) are written by ``mcap.records`` itself.
 
-zstd at level 1 is three times faster than level 3 on our logs (620 against 210 MB/s
-on this machine) and compresses them as well (5.2 against 4.6); chunk compression is
-most of what writing costs, and any reader decompresses either.
+zstd at level 1 is twice as fast as level 3 on our logs and compresses them
+better (a second of walk_forward's messages: 590 against 299 MB/s, ratios 4.46
+against 4.19); chunk compression is most of what writing costs, and any reader
+decompresses either.
 """
 
 import struct
