@@ -138,20 +138,6 @@ def steering_of(exp: Experiment, plan: GaitPlan, framework: WalkingFramework
     return None
 
 
-class PhasePolygons:
-    """The plan's support and reach polygons at a time, computed once per phase."""
-
-    def __init__(self, plan: GaitPlan):
-        self._plan, self._key, self._value = plan, None, None
-
-    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        key = self._plan.phase_at(t).t_start
-        if key != self._key:
-            self._key = key
-            self._value = (self._plan.support_polygon(t), self._plan.reach_polygon(t))
-        return self._value
-
-
 def _rms(values: list) -> float:
     """RMS of the norms of finite samples: (N,) scalars or (N, k) vectors."""
     a = np.asarray(values, dtype=float)
@@ -217,7 +203,6 @@ class HumanoidRig:
         self._comparison = ZmpComparison(setup.three_mass, setup.summary["com_height"], dt)
         self._zmp_row = setup.controller.output_names.index("zmp")
         self._steering = steering_of(exp, plan, self.framework)
-        self._polygons = PhasePolygons(plan)
         self._extra = {"predicted": [], "models": {"three_mass": [], "lipm": []}, "bias": []}
         self._world_com = [obs.true_com[:2].copy()]
         self._sole_corners = SoleCorners(setup)
@@ -380,7 +365,7 @@ class HumanoidRig:
             extra["predicted"].append(predicted - m.zmp)
         if tel.state in (WalkState.SINGLE_SUPPORT, WalkState.DOUBLE_SUPPORT):
             extra["bias"].append(m.zmp - tel.zmp_reference)
-        support, reach = self._polygons(t)
+        support, reach = plan.support_polygon(t), plan.reach_polygon(t)
         outside = distance_outside(m.zmp, support)
         capture = true_com + true_vel / plan.omega
         waist_R = quat_to_matrix(obs.true_waist_quat)

@@ -261,6 +261,9 @@ class GaitPlan:
     def _set_starts(self) -> None:
         self._starts = np.array([p.t_start for p in self.phases])
         self._start_list = self._starts.tolist()
+        # phase index -> its (support, reach) polygons, read-only: valid until the
+        # phases change (every change lays them out again and comes here)
+        self._polygons: dict[int, list] = {}
         self._constants: dict[int, tuple] = {}  # phase index -> its sampling constants
         self._feet_hashes: dict[int, tuple[int, int]] = {}  # phase index -> box feet's
         # (phase index, frame yaw) -> (_box_generation, its two boxes from _boxes):
@@ -754,7 +757,10 @@ class GaitPlan:
 
     def phase_at(self, t: float) -> Phase:
         """The phase in force at time ``t`` [s]."""
-        return self.phases[max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)]
+        return self.phases[self._phase_index(t)]
+
+    def _phase_index(self, t: float) -> int:
+        return max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)
 
     def _runs(self, times: np.ndarray, index: np.ndarray | None = None
               ) -> list[tuple[int, slice | np.ndarray]]:
@@ -814,30 +820,39 @@ class GaitPlan:
         return c
 
     def support_polygon(self, t: float) -> np.ndarray:
-        """The true (unshrunk) support polygon at ``t``, of shape (k, 2) [m]."""
-        phase = self.phase_at(t)
-        feet = [phase.stance]
-        if phase.state is not WalkState.SINGLE_SUPPORT:
-            feet.append(phase.other)
-        corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
-        return convex_hull(np.vstack(corners))
+        """The true (unshrunk) support polygon at ``t``, of shape (k, 2) [m]
+        (read-only: computed once per phase)."""
+        return self._polygon(self._phase_index(t), 0)
 
     def reach_polygon(self, t: float) -> np.ndarray:
-        """Feet at ``t`` joined with the next footholds, of shape (k, 2) [m].
+        """Feet at ``t`` joined with the next footholds, of shape (k, 2) [m]
+        (read-only: computed once per phase).
 
         Where the capture point may go without a fall: the feet on the ground, the
         foot about to land and the landing of the step after.
         """
-        k = max(bisect.bisect_right(self._start_list, t + 1e-9) - 1, 0)  # phase_at's
-        phase = self.phases[k]
-        feet = {phase.stance, phase.other, phase.landing}
-        # the phases are in time order: the first single support starting later
-        later = next((p for p in self.phases[k + 1:] if p.t_start > phase.t_start
-                      and p.state is WalkState.SINGLE_SUPPORT), None)
-        if later is not None:
-            feet.add(later.landing)
-        corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
-        return convex_hull(np.vstack(corners))
+        return self._polygon(self._phase_index(t), 1)
+
+    def _polygon(self, k: int, which: int) -> np.ndarray:
+        """Phase ``k``'s support (``which`` 0) or reach (1) polygon, kept."""
+        kept = self._polygons.setdefault(k, [None, None])
+        if kept[which] is None:
+            phase = self.phases[k]
+            if which == 0:
+                feet = [phase.stance]
+                if phase.state is not WalkState.SINGLE_SUPPORT:
+                    feet.append(phase.other)
+            else:
+                feet = {phase.stance, phase.other, phase.landing}
+                # the phases are in time order: the first single support starting later
+                later = next((p for p in self.phases[k + 1:] if p.t_start > phase.t_start
+                              and p.state is WalkState.SINGLE_SUPPORT), None)
+                if later is not None:
+                    feet.add(later.landing)
+            corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
+            kept[which] = convex_hull(np.vstack(corners))
+            kept[which].setflags(write=False)
+        return kept[which]
 
     def sample(self, times: np.ndarray) -> GaitSample:
         """Sample every reference at the given times.

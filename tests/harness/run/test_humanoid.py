@@ -1,6 +1,6 @@
-"""The humanoid rig (``harness.run.humanoid``) without a long walk: the per-phase
-polygon cache, the rig's metrics and RMS on known arrays, and one very short real
-trial (1.4 s simulated, one step in place) that stands and steps without falling."""
+"""The humanoid rig (``harness.run.humanoid``) without a long walk: the rig's metrics
+and RMS on known arrays, and one very short real trial (1.4 s simulated, one step in
+place) that stands and steps without falling."""
 
 from pathlib import Path
 from types import SimpleNamespace
@@ -10,8 +10,7 @@ import pytest
 
 from harness.config.files import load_experiment
 from harness.run import humanoid
-from harness.run.humanoid import HumanoidRig, PhasePolygons, _humanoid_metrics, _rms
-from harness.run.plant import gait_plan
+from harness.run.humanoid import HumanoidRig, _humanoid_metrics, _rms
 from harness.run.trial import run_trial
 from walking.robot.capture_step import CaptureStep
 
@@ -19,24 +18,6 @@ ROOT = Path(__file__).resolve().parents[3]
 #: One step in place after a short stand and weight shift: 1.4 s simulated.
 SHORT = ["scenario.n_steps=1", "gait.start_s=0.1", "gait.initialize_s=0.4",
          "scenario.settle_s=0.1", "recording.enabled=false"]
-
-
-def test_phase_polygons_equal_the_plans_and_are_computed_once_per_phase(monkeypatch):
-    exp, _ = load_experiment(ROOT / "experiments" / "tracking.toml", ["scenario.n_steps=2"])
-    plan = gait_plan(exp)
-    times = np.arange(0.0, plan.end_time + 0.5, 0.02)
-    expected = [(plan.support_polygon(t), plan.reach_polygon(t)) for t in times]
-    calls = []
-    support = plan.support_polygon
-    monkeypatch.setattr(plan, "support_polygon", lambda t: calls.append(t) or support(t))
-    polygons = PhasePolygons(plan)
-    for t, (want_support, want_reach) in zip(times, expected, strict=True):
-        got_support, got_reach = polygons(t)
-        np.testing.assert_array_equal(got_support, want_support)
-        np.testing.assert_array_equal(got_reach, want_reach)
-    phases = {plan.phase_at(t).t_start for t in times}
-    assert len(calls) == len(phases)  # once per phase, at its first time asked
-    assert polygons(times[-1])[0] is polygons(times[-1])[0]
 
 
 def test_rms_is_over_finite_samples_of_vectors():

@@ -179,6 +179,39 @@ def test_swing_foot_lifts_off_and_lands_at_the_planned_footholds():
             np.testing.assert_allclose(f[1 - swing], [*phase.stance.position, 0.0], atol=1e-15)
 
 
+def test_polygons_are_kept_per_phase_and_laid_out_again_after_a_replan(monkeypatch):
+    import walking.planning.gait as gait
+
+    footsteps, plan = _plan(n_steps=6)
+    times = np.arange(0.0, plan.end_time + 0.5, 0.02)
+    hulls = []
+    hull = gait.convex_hull
+    monkeypatch.setattr(gait, "convex_hull", lambda corners: hulls.append(1) or hull(corners))
+
+    def fresh(steps, t):  # a new plan of the same footsteps: nothing kept
+        new = GaitPlan(steps, TIMINGS, FOOT, 0.9375, t_start=T_START)
+        return new.support_polygon(t), new.reach_polygon(t)
+
+    for t in times:
+        want = fresh(footsteps, t)
+        hulls.clear()
+        got = plan.support_polygon(t), plan.reach_polygon(t)
+        assert [g.tobytes() for g in got] == [w.tobytes() for w in want]
+    hulls.clear()
+    assert [plan.support_polygon(t) is plan.support_polygon(t) for t in times[:3]] == [True] * 3
+    assert not hulls  # kept: no hull computed again
+    with pytest.raises(ValueError):
+        plan.support_polygon(1.0)[0, 0] = 0.0  # read-only, as it is shared
+    # a replan from footstep 4 moves the later landings: the polygons follow it
+    turned = plan_straight_footsteps(6, 0.2, 0.1, yaw=0.4)
+    steps = footsteps[:4] + turned[4:]
+    plan.replace_footsteps(4, turned[4:])
+    for t in times:
+        want = fresh(steps, t)
+        assert [g.tobytes() for g in (plan.support_polygon(t), plan.reach_polygon(t))] == [
+            w.tobytes() for w in want]
+
+
 def test_replacing_footsteps_keeps_the_phases_before_them():
     timings, foot = PhaseTimings(1.0, 0.6, 0.4), FootGeometry(0.2, 0.1, 0.9, 0.05)
     plan = GaitPlan(plan_straight_footsteps(6, 0.1, 0.1), timings, foot, 0.8, t_start=0.5)
