@@ -261,9 +261,10 @@ class GaitPlan:
     def _set_starts(self) -> None:
         self._starts = np.array([p.t_start for p in self.phases])
         self._start_list = self._starts.tolist()
-        # phase index -> its (support, reach) polygons, read-only: valid until the
+        # phase index -> its support and reach polygons, read-only: valid until the
         # phases change (every change lays them out again and comes here)
-        self._polygons: dict[int, list] = {}
+        self._supports: dict[int, np.ndarray] = {}
+        self._reaches: dict[int, np.ndarray] = {}
         self._constants: dict[int, tuple] = {}  # phase index -> its sampling constants
         self._feet_hashes: dict[int, tuple[int, int]] = {}  # phase index -> box feet's
         # (phase index, frame yaw) -> (_box_generation, its two boxes from _boxes):
@@ -822,7 +823,15 @@ class GaitPlan:
     def support_polygon(self, t: float) -> np.ndarray:
         """The true (unshrunk) support polygon at ``t``, of shape (k, 2) [m]
         (read-only: computed once per phase)."""
-        return self._polygon(self._phase_index(t), 0)
+        k = self._phase_index(t)
+        polygon = self._supports.get(k)
+        if polygon is None:
+            phase = self.phases[k]
+            feet = [phase.stance]
+            if phase.state is not WalkState.SINGLE_SUPPORT:
+                feet.append(phase.other)
+            polygon = self._supports[k] = self._hull(feet)
+        return polygon
 
     def reach_polygon(self, t: float) -> np.ndarray:
         """Feet at ``t`` joined with the next footholds, of shape (k, 2) [m]
@@ -831,28 +840,25 @@ class GaitPlan:
         Where the capture point may go without a fall: the feet on the ground, the
         foot about to land and the landing of the step after.
         """
-        return self._polygon(self._phase_index(t), 1)
-
-    def _polygon(self, k: int, which: int) -> np.ndarray:
-        """Phase ``k``'s support (``which`` 0) or reach (1) polygon, kept."""
-        kept = self._polygons.setdefault(k, [None, None])
-        if kept[which] is None:
+        k = self._phase_index(t)
+        polygon = self._reaches.get(k)
+        if polygon is None:
             phase = self.phases[k]
-            if which == 0:
-                feet = [phase.stance]
-                if phase.state is not WalkState.SINGLE_SUPPORT:
-                    feet.append(phase.other)
-            else:
-                feet = {phase.stance, phase.other, phase.landing}
-                # the phases are in time order: the first single support starting later
-                later = next((p for p in self.phases[k + 1:] if p.t_start > phase.t_start
-                              and p.state is WalkState.SINGLE_SUPPORT), None)
-                if later is not None:
-                    feet.add(later.landing)
-            corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
-            kept[which] = convex_hull(np.vstack(corners))
-            kept[which].setflags(write=False)
-        return kept[which]
+            feet = {phase.stance, phase.other, phase.landing}
+            # the phases are in time order: the first single support starting later
+            later = next((p for p in self.phases[k + 1:] if p.t_start > phase.t_start
+                          and p.state is WalkState.SINGLE_SUPPORT), None)
+            if later is not None:
+                feet.add(later.landing)
+            polygon = self._reaches[k] = self._hull(feet)
+        return polygon
+
+    def _hull(self, feet) -> np.ndarray:
+        """The convex hull (k, 2) [m] of the feet's soles, read-only (it is shared)."""
+        corners = [foot_corners(ft, self.foot.length, self.foot.width) for ft in feet]
+        hull = convex_hull(np.vstack(corners))
+        hull.setflags(write=False)
+        return hull
 
     def sample(self, times: np.ndarray) -> GaitSample:
         """Sample every reference at the given times.
