@@ -53,6 +53,17 @@ _MEMO_SIZE = 4096
 #: sample is computed alone (the same values in any batch).
 _GROW_AHEAD = 64
 
+# The columns of GaitPlan._constants_row: a phase's constants, one row of floats.
+_STATE, _STEP, _STANCE, _MOVING, _T0, _DURATION = range(6)
+_ZMP_FROM, _ZMP_TO, _BOX_FROM, _BOX_TO = slice(6, 8), slice(8, 10), slice(10, 14), slice(14, 18)
+_SEGMENT = 18  # 1 in a step (the hip's eq. (3) segment), 0 standing
+_HIP, _A, _B, _DEN, _H_T0, _H_TF = slice(19, 21), slice(21, 23), slice(23, 25), slice(
+    25, 26), slice(26, 27), slice(27, 28)  # the hip: standing, or the segment's constants
+_P_STANCE, _STANCE_YAW, _P_OTHER, _OTHER_YAW = slice(28, 30), 30, slice(31, 33), 33
+_SWINGS = 34  # 1 in a single support
+_START, _TRAVEL, _Z0, _Z1, _TURN = slice(35, 37), slice(37, 39), 39, 40, 41
+_ROW_SIZE = 42
+
 
 def side_index(side: Side) -> int:
     """Index of a foot in per-side arrays (0 left, 1 right)."""
@@ -266,6 +277,7 @@ class GaitPlan:
         self._supports: dict[int, np.ndarray] = {}
         self._reaches: dict[int, np.ndarray] = {}
         self._constants: dict[int, tuple] = {}  # phase index -> its sampling constants
+        self._constant_rows: dict[int, list[float]] = {}  # phase index -> _constants_row
         self._feet_hashes: dict[int, tuple[int, int]] = {}  # phase index -> box feet's
         # (phase index, frame yaw) -> (_box_generation, its two boxes from _boxes):
         # valid while _boxes keeps the entries they came from
@@ -322,10 +334,17 @@ class GaitPlan:
             same_from = len(new)
             while same_from > first and new[same_from - 1] is self.footsteps[same_from - 1]:
                 same_from -= 1
-        self.footsteps = new
+        self.footsteps, present = new, self.phases
+        constants, phase_rows = self._constants, self._constant_rows
         self.phases = self._lay_out(self._t_start, j, same_from)
         self._set_starts()
-        self._cut_cache(kept)  # keep the cached samples of the unchanged phases
+        changed = self._changed_phases(present, j)
+        if changed is None:  # the phases moved in time: keep the samples before them
+            self._cut_cache(kept)
+        else:  # the same phases, some sampling other values: resample their rows alone
+            self._constants = {k: c for k, c in constants.items() if k not in changed}
+            self._constant_rows = {k: r for k, r in phase_rows.items() if k not in changed}
+            self._resample(changed)
 
     def delay_lift_off(self, time: float, delay: float) -> float:
         """The swing of the single support in force at ``time`` lifts off ``delay``
@@ -372,6 +391,65 @@ class GaitPlan:
             if d:
                 return phase.t_start + d, phase.duration - d
         return phase.t_start, phase.duration
+
+    def _changed_phases(self, present: list[Phase], first: int) -> set[int] | None:
+        """The indices of the phases, from ``first`` on, that sample other values than
+        the ``present`` layout's at the same index; None where the two layouts differ
+        in their phases' times or states (then rows belong to other phases).
+
+        A phase samples what its own fields hold, and a double support its single
+        support's lift-off foot too (:meth:`_phase_constants`). It is unchanged when
+        it is the present one, or holds the same footsteps (the same objects: the
+        values are then the same, bit for bit) with the same times and arrays.
+        """
+        phases = self.phases
+        if len(phases) != len(present):
+            return None
+        changed: set[int] = set()
+        for k in range(first, len(phases)):
+            new, old = phases[k], present[k]
+            if new is old:
+                continue
+            if (new.state is not old.state or new.t_start != old.t_start
+                    or new.duration != old.duration or new.step != old.step):
+                return None
+            if (new.stance is not old.stance or new.other is not old.other
+                    or new.landing is not old.landing
+                    or any(a.tobytes() != b.tobytes() for a, b in (
+                        (new.zmp_from, old.zmp_from), (new.zmp_to, old.zmp_to),
+                        (new.box_from, old.box_from), (new.box_to, old.box_to)))
+                    or (new.state is WalkState.DOUBLE_SUPPORT
+                        and self._lift_off(k) is not _lift_off(present, k))):
+                changed.add(k)
+        return changed
+
+    def _resample(self, changed: set[int]) -> None:
+        """Cached rows of the ``changed`` phases computed again, the others kept
+        (new read-only arrays: views handed out before keep their values)."""
+        if self._cache is None or not changed:
+            return
+        phase = self._rows["_phase"]  # sorted, as the grid's times are
+        bounds = np.searchsorted(phase, sorted(changed), "left").tolist(), np.searchsorted(
+            phase, sorted(changed), "right").tolist()
+        runs = [(a, b) for a, b in zip(*bounds, strict=True) if b > a]
+        if not runs:
+            return
+        rows = np.concatenate([np.arange(a, b) for a, b in runs])
+        fresh = self._sample(self._cache.times[rows])
+        derived = {name: derive(fresh) for name, derive in self._derive.items()}
+
+        def spliced(kept: np.ndarray, part: np.ndarray) -> np.ndarray:
+            a = kept.copy()
+            a[rows] = part
+            a.setflags(write=False)
+            return a
+
+        self._cache = GaitSample(**{
+            f: getattr(self._cache, f) if f == "times"
+            else spliced(getattr(self._cache, f), getattr(fresh, f))
+            for f in GaitSample.__dataclass_fields__})
+        self._rows.update({name: spliced(self._rows[name], part)
+                           for name, part in derived.items()})
 
     def _cut_cache(self, t: float) -> None:
         """Drop the cached samples at and after ``t`` [s] (a replan changed them)."""
@@ -802,7 +880,7 @@ class GaitPlan:
                 t0, lift_off = phase.t_start, phase.other
             else:
                 t0 = phase.t_start - self.timings.single_support_s - late
-                lift_off = self._lift_off(phase.step)
+                lift_off = self._lift_off(k)
             tf = t0 + self.timings.step_s + late  # (x -/+ 0.0 is x, bit for bit)
             p_h0 = 0.5 * (p_st + lift_off.position)
             p_hf = 0.5 * (p_st + phase.landing.position)
@@ -813,10 +891,10 @@ class GaitPlan:
         swing = None
         if phase.state is WalkState.SINGLE_SUPPORT:
             # swing_trajectory's end points and apex (ground at 0 m)
-            p0, p1 = np.append(phase.other.position, 0.0), np.append(phase.landing.position, 0.0)
-            peak = max(p0[2], p1[2]) + self.foot.swing_height
-            swing = (p0[:2], p1[:2] - p0[:2], p0[2], p1[2], peak,
-                     float(wrap(phase.landing.yaw - phase.other.yaw)))
+            p0, p1 = phase.other.position, phase.landing.position
+            z0 = z1 = 0.0
+            peak = max(z0, z1) + self.foot.swing_height
+            swing = (p0, p1 - p0, z0, z1, peak, float(wrap(phase.landing.yaw - phase.other.yaw)))
         c = self._constants[k] = (stance, moving, p_st, phase.other.position, hip, swing)
         return c
 
@@ -1074,57 +1152,88 @@ class GaitPlan:
                           np.array(foot_yaws, dtype=float).reshape(-1, 2))
 
     def _sample(self, times: np.ndarray, feet_only: bool = False) -> GaitSample | FeetSample:
-        """:meth:`sample` (or :meth:`sample_feet`) computed from the phases."""
+        """:meth:`sample` (or :meth:`sample_feet`) computed from the phases: each
+        time's phase constants gathered (:meth:`_constants_row`), then every time at
+        once, with the operations a phase at a time would make."""
         N = times.size
-        state, step, stance_side = (np.zeros(N, dtype=int) for _ in range(3))
-        zmp, zmp_lower, zmp_upper, hip = (np.zeros((N, 2)) for _ in range(4))
+        index = np.searchsorted(self._starts, times + 1e-9, "right") - 1  # each one's phase
+        index[index < 0] = 0  # (before the plan: its first phase)
+        first = int(index.min()) if N else 0
+        R = np.array([self._constants_row(k) for k in range(first, int(index.max()) + 1)]
+                     if N else [], dtype=float).reshape(-1, _ROW_SIZE)[index - first]
+        state, step = R[:, _STATE].astype(int), R[:, _STEP].astype(int)
+        stance_side, moving = R[:, _STANCE].astype(int), R[:, _MOVING].astype(int)
+        lam = np.clip((times - R[:, _T0]) / R[:, _DURATION], 0.0, 1.0)[:, None]
+        zmp = (1 - lam) * R[:, _ZMP_FROM] + lam * R[:, _ZMP_TO]
+        every = np.arange(N)
         feet, foot_yaws = np.zeros((N, 2, 3)), np.zeros((N, 2))
-        for k, sel in self._runs(times):
-            phase = self.phases[k]
-            stance, moving, p_stance, p_other, hip_c, swing = self._phase_constants(k)
-            t = times[sel]
-            t0, duration = self.swing_window(phase)  # (the ZMP and box stay in it)
-            lam = np.clip((t - t0) / duration, 0.0, 1.0)[:, None]
-            state[sel] = phase.state
-            step[sel] = phase.step
-            stance_side[sel] = stance
-            zmp[sel] = (1 - lam) * phase.zmp_from + lam * phase.zmp_to
-            if not feet_only:
-                box = (1 - lam[:, :, None]) * phase.box_from + lam[:, :, None] * phase.box_to
-                zmp_lower[sel], zmp_upper[sel] = box[:, 0], box[:, 1]
-                hip[sel] = self._hip(hip_c, t)
-            feet[sel, stance, :2] = p_stance
-            foot_yaws[sel, stance] = phase.stance.yaw
-            if swing is not None:  # swing_trajectory, on the phase's constants
-                start, travel, z0, z1, _, turn = swing
-                f = self.foot
-                s = lam[:, 0]
-                along = swing_progress(s, f.swing_travel_end)
-                feet[sel, moving, :2] = start + along[..., None] * travel
-                feet[sel, moving, 2] = swing_height(s, z0, z1, f.swing_height,
-                                                    f.swing_rise, f.swing_fall)
-                foot_yaws[sel, moving] = phase.other.yaw + along * turn
-            else:
-                feet[sel, moving, :2] = p_other
-                foot_yaws[sel, moving] = phase.other.yaw
+        feet[every, stance_side, :2] = R[:, _P_STANCE]
+        foot_yaws[every, stance_side] = R[:, _STANCE_YAW]
+        swinging = R[:, _SWINGS] > 0
+        rows = np.flatnonzero(swinging)
+        if rows.size:  # swing_trajectory, on the phases' constants
+            f, W, s = self.foot, R[rows], lam[rows, 0]
+            along = swing_progress(s, f.swing_travel_end)
+            feet[rows, moving[rows], :2] = W[:, _START] + along[..., None] * W[:, _TRAVEL]
+            feet[rows, moving[rows], 2] = swing_height(s, W[:, _Z0], W[:, _Z1], f.swing_height,
+                                                       f.swing_rise, f.swing_fall)
+            foot_yaws[rows, moving[rows]] = W[:, _OTHER_YAW] + along * W[:, _TURN]
+        rows = np.flatnonzero(~swinging)
+        feet[rows, moving[rows], :2] = R[rows, _P_OTHER]
+        foot_yaws[rows, moving[rows]] = R[rows, _OTHER_YAW]
         if feet_only:
             return FeetSample(state, stance_side, zmp, feet, foot_yaws)
+        box = ((1 - lam[:, :, None]) * R[:, _BOX_FROM].reshape(N, 2, 2)
+               + lam[:, :, None] * R[:, _BOX_TO].reshape(N, 2, 2))
+        hip = R[:, _HIP].copy()  # standing between the feet; eq. (3) in a step:
+        rows = np.flatnonzero(R[:, _SEGMENT] > 0)
+        if rows.size:  # as lipm_hip_segment evaluates it
+            H, tt = R[rows], times[rows, None]
+            hip[rows] = H[:, _HIP] + (H[:, _A] * np.sinh((tt - H[:, _H_T0]) * self.omega)
+                                      + H[:, _B] * np.sinh((tt - H[:, _H_TF]) * self.omega)
+                                      ) / H[:, _DEN]
         leg_masses = 0.5 * (feet[:, :, :2] + hip[:, None, :])
         return GaitSample(times=times, state=state, step=step, stance_side=stance_side,
-                          zmp=zmp, zmp_lower=zmp_lower, zmp_upper=zmp_upper, hip=hip,
+                          zmp=zmp, zmp_lower=box[:, 0], zmp_upper=box[:, 1], hip=hip,
                           feet=feet, foot_yaws=foot_yaws, leg_masses=leg_masses)
 
-    def _hip(self, constants, t: np.ndarray) -> np.ndarray:
-        """The hip reference at times ``t`` (n,) of one phase, from its constants."""
-        if not isinstance(constants, tuple):
-            return constants  # standing between the feet
-        p_st, a, b, den, t0, tf = constants  # eq. (3), as lipm_hip_segment evaluates it
-        tt = t[:, None]
-        return p_st + (a * np.sinh((tt - t0) * self.omega)
-                       + b * np.sinh((tt - tf) * self.omega)) / den
+    def _constants_row(self, k: int) -> list[float]:
+        """Phase ``k``'s constants as one row of floats (the ``_ROW`` columns;
+        computed once per layout)."""
+        row = self._constant_rows.get(k)
+        if row is not None:
+            return row
+        phase = self.phases[k]
+        stance, moving, p_stance, p_other, hip, swing = self._phase_constants(k)
+        t0, duration = self.swing_window(phase)  # (the ZMP and box stay in it)
+        row = [float(phase.state), float(phase.step), float(stance), float(moving), t0,
+               duration, *phase.zmp_from.tolist(), *phase.zmp_to.tolist(),
+               *phase.box_from.ravel().tolist(), *phase.box_to.ravel().tolist()]
+        if isinstance(hip, tuple):
+            p_st, a, b, den, h0, hf = hip
+            row += [1.0, *p_st.tolist(), *a.tolist(), *b.tolist(), float(den), h0, hf]
+        else:
+            row += [0.0, *hip.tolist(), *[0.0] * 7]
+        row += [*p_stance.tolist(), phase.stance.yaw, *p_other.tolist(), phase.other.yaw]
+        if swing is not None:
+            start, travel, z0, z1, _, turn = swing
+            row += [1.0, *start.tolist(), *travel.tolist(), float(z0), float(z1), turn]
+        else:
+            row += [0.0, *[0.0] * 7]
+        self._constant_rows[k] = row
+        return row
 
-    def _lift_off(self, step: int) -> Footstep:
-        """Where the swing foot of ``step`` lifted off."""
-        single = next(p for p in self.phases
-                      if p.step == step and p.state is WalkState.SINGLE_SUPPORT)
-        return single.other
+    def _lift_off(self, k: int) -> Footstep:
+        """Where the swing foot of phase ``k``'s step lifted off."""
+        return _lift_off(self.phases, k)
+
+
+def _lift_off(phases: list[Phase], k: int) -> Footstep:
+    """The other foot of the single support of phase ``k``'s step, the last one
+    before ``k`` (where that step's swing foot lifted off)."""
+    step = phases[k].step
+    for i in range(k - 1, -1, -1):
+        p = phases[i]
+        if p.step == step and p.state is WalkState.SINGLE_SUPPORT:
+            return p.other
+    raise ModelDefinitionError(f"phase {k}'s step {step} has no single support")

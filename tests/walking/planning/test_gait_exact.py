@@ -48,7 +48,8 @@ def _reference_sample(plan: GaitPlan, times: np.ndarray) -> GaitSample:
                 t0, lift_off = phase.t_start, phase.other
             else:
                 t0 = phase.t_start - plan.timings.single_support_s
-                lift_off = plan._lift_off(phase.step)
+                lift_off = next(p.other for p in plan.phases if p.step == phase.step
+                                and p.state is WalkState.SINGLE_SUPPORT)
             stance = phase.stance.position
             out["hip"][sel] = lipm_hip_segment(
                 t, t0, t0 + plan.timings.step_s, stance, 0.5 * (stance + lift_off.position),
@@ -127,9 +128,33 @@ def test_grid_windows_are_read_only_views_equal_to_samples():
                 window.feet[0, 0, 0] = 1.0
     off, (hips,) = plan.window(np.array([1.001, 2.0]), "double_hip")  # computed
     _same(off, _reference_sample(plan, np.array([1.001, 2.0])))
-    plan.replace_footsteps(5, plan.footsteps[5:])  # drops the samples after the replan
+    plan.replace_footsteps(5, plan.footsteps[5:])  # the same footsteps: nothing changes
     _same(plan.window(times, "double_hip")[0], _reference_sample(plan, 0.02 * np.arange(
         -1, 82)))
+
+
+@pytest.mark.parametrize("index", [2, 4, 7])
+def test_a_moved_footstep_resamples_the_cached_rows_of_the_phases_it_changes(index):
+    plan = _turning_plan(0.1)
+    plan.cache_on_grid(0.02)
+    plan.add_derived("double_hip", lambda sample: 2.0 * sample.hip)
+    times = 0.02 * np.arange(0, int(plan.end_time / 0.02) + 20)
+    before, (hips_before,) = plan.window(times, "double_hip")  # caches every row
+    held = {name: getattr(before, name).copy() for name in GaitSample.__dataclass_fields__}
+    cached = plan._cache.times.size
+    f = plan.footsteps[index]
+    plan.replace_footsteps(index, [Footstep(f.x + 0.013, f.y - 0.007, f.yaw, f.side),
+                                   *plan.footsteps[index + 1:]])
+    assert plan._cache.times.size == cached  # resampled in place, not cut and regrown
+    fresh = GaitPlan(plan.footsteps, plan.timings, plan.foot, 0.509, t_start=0.2)
+    after, (hips,) = plan.window(times, "double_hip")
+    _same(after, _reference_sample(fresh, times))
+    assert hips.tobytes() == (2.0 * fresh.sample(times).hip).tobytes()
+    moved = ~np.all(after.feet == held["feet"], axis=(1, 2))
+    assert 0 < moved.sum() < times.size  # some rows changed, the others were kept
+    for name, values in held.items():  # the views handed out before are as they were
+        assert getattr(before, name).tobytes() == values.tobytes(), name
+    assert hips_before.tobytes() == (2.0 * held["hip"]).tobytes()
 
 
 def _pairs():
