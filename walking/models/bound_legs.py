@@ -25,6 +25,7 @@ the ZMP. Both planes are identical and independent, as in eq. (5).
 """
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -168,12 +169,18 @@ class BoundThreeMass:
 
     def zmp_offset(self, known: np.ndarray, known_acc: np.ndarray) -> np.ndarray:
         """The legs' known part ``o`` of the ZMP, (N, 2) [m], from ``e`` and ``e''``."""
+        w0, w1, wa0, wa1 = self._zmp_weights
+        # np.einsum("l,nlp->np", w, e), as einsum sums: onto zero, leg by leg
+        return (((0.0 + w0 * known[:, 0]) + w1 * known[:, 1])
+                - ((0.0 + wa0 * known_acc[:, 0]) + wa1 * known_acc[:, 1]))
+
+    @cached_property
+    def _zmp_weights(self) -> tuple[float, float, float, float]:
+        """Each leg's weight in ``o``, of ``e`` then of ``e''`` [1, s^2] (computed once)."""
         b = self.binding
         w = b.leg_masses / b.total_mass
         wa = w * b.leg_heights / b.g
-        # np.einsum("l,nlp->np", w, e), as einsum sums: onto zero, leg by leg
-        return (((0.0 + w[0] * known[:, 0]) + w[1] * known[:, 1])
-                - ((0.0 + wa[0] * known_acc[:, 0]) + wa[1] * known_acc[:, 1]))
+        return float(w[0]), float(w[1]), float(wa[0]), float(wa[1])
 
     def foot_gain(self, leg: int) -> tuple[float, float]:
         """``(k, k_a)``: a foot displaced by ``d`` moves the ZMP by ``k d - k_a d''``."""
