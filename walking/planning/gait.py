@@ -428,10 +428,10 @@ class GaitPlan:
         (new read-only arrays: views handed out before keep their values)."""
         if self._cache is None or not changed:
             return
-        phase = self._rows["_phase"]  # sorted, as the grid's times are
-        bounds = np.searchsorted(phase, sorted(changed), "left").tolist(), np.searchsorted(
-            phase, sorted(changed), "right").tolist()
-        runs = [(a, b) for a, b in zip(*bounds, strict=True) if b > a]
+        index, ks = self._rows["_phase"], sorted(changed)  # (sorted, as the grid's times)
+        starts = np.searchsorted(index, ks, "left").tolist()
+        ends = np.searchsorted(index, ks, "right").tolist()
+        runs = [(a, b) for a, b in zip(starts, ends, strict=True) if b > a]
         if not runs:
             return
         rows = np.concatenate([np.arange(a, b) for a, b in runs])
@@ -1198,8 +1198,9 @@ class GaitPlan:
                           feet=feet, foot_yaws=foot_yaws, leg_masses=leg_masses)
 
     def _constants_row(self, k: int) -> list[float]:
-        """Phase ``k``'s constants as one row of floats (the ``_ROW`` columns;
-        computed once per layout)."""
+        """Phase ``k``'s constants (:meth:`_phase_constants`, its swing window) as one
+        row of floats, in the columns named at the module's top (``_STATE`` to
+        ``_TURN``); computed once per layout."""
         row = self._constant_rows.get(k)
         if row is not None:
             return row
