@@ -61,8 +61,8 @@ _HIP, _A, _B, _DEN, _H_T0, _H_TF = slice(19, 21), slice(21, 23), slice(23, 25), 
     25, 26), slice(26, 27), slice(27, 28)  # the hip: standing, or the segment's constants
 _P_STANCE, _STANCE_YAW, _P_OTHER, _OTHER_YAW = slice(28, 30), 30, slice(31, 33), 33
 _SWINGS = 34  # 1 in a single support
-_START, _TRAVEL, _Z0, _Z1, _TURN = slice(35, 37), slice(37, 39), 39, 40, 41
-_ROW_SIZE = 42
+_START, _TRAVEL, _TURN = slice(35, 37), slice(37, 39), 39
+_ROW_SIZE = 40
 
 
 def side_index(side: Side) -> int:
@@ -335,7 +335,7 @@ class GaitPlan:
             while same_from > first and new[same_from - 1] is self.footsteps[same_from - 1]:
                 same_from -= 1
         self.footsteps, present = new, self.phases
-        constants, phase_rows = self._constants, self._constant_rows
+        constants, rows = self._constants, self._constant_rows
         self.phases = self._lay_out(self._t_start, j, same_from)
         self._set_starts()
         changed = self._changed_phases(present, j)
@@ -343,7 +343,7 @@ class GaitPlan:
             self._cut_cache(kept)
         else:  # the same phases, some sampling other values: resample their rows alone
             self._constants = {k: c for k, c in constants.items() if k not in changed}
-            self._constant_rows = {k: r for k, r in phase_rows.items() if k not in changed}
+            self._constant_rows = {k: r for k, r in rows.items() if k not in changed}
             self._resample(changed)
 
     def delay_lift_off(self, time: float, delay: float) -> float:
@@ -419,7 +419,7 @@ class GaitPlan:
                         (new.zmp_from, old.zmp_from), (new.zmp_to, old.zmp_to),
                         (new.box_from, old.box_from), (new.box_to, old.box_to)))
                     or (new.state is WalkState.DOUBLE_SUPPORT
-                        and self._lift_off(k) is not _lift_off(present, k))):
+                        and _lift_off(phases, k) is not _lift_off(present, k))):
                 changed.add(k)
         return changed
 
@@ -880,7 +880,7 @@ class GaitPlan:
                 t0, lift_off = phase.t_start, phase.other
             else:
                 t0 = phase.t_start - self.timings.single_support_s - late
-                lift_off = self._lift_off(k)
+                lift_off = _lift_off(self.phases, k)
             tf = t0 + self.timings.step_s + late  # (x -/+ 0.0 is x, bit for bit)
             p_h0 = 0.5 * (p_st + lift_off.position)
             p_hf = 0.5 * (p_st + phase.landing.position)
@@ -1175,8 +1175,8 @@ class GaitPlan:
             f, W, s = self.foot, R[rows], lam[rows, 0]
             along = swing_progress(s, f.swing_travel_end)
             feet[rows, moving[rows], :2] = W[:, _START] + along[..., None] * W[:, _TRAVEL]
-            feet[rows, moving[rows], 2] = swing_height(s, W[:, _Z0], W[:, _Z1], f.swing_height,
-                                                       f.swing_rise, f.swing_fall)
+            feet[rows, moving[rows], 2] = swing_height(  # from and to the ground's 0 m
+                s, 0.0, 0.0, f.swing_height, f.swing_rise, f.swing_fall)
             foot_yaws[rows, moving[rows]] = W[:, _OTHER_YAW] + along * W[:, _TURN]
         rows = np.flatnonzero(~swinging)
         feet[rows, moving[rows], :2] = R[rows, _P_OTHER]
@@ -1217,16 +1217,12 @@ class GaitPlan:
             row += [0.0, *hip.tolist(), *[0.0] * 7]
         row += [*p_stance.tolist(), phase.stance.yaw, *p_other.tolist(), phase.other.yaw]
         if swing is not None:
-            start, travel, z0, z1, _, turn = swing
-            row += [1.0, *start.tolist(), *travel.tolist(), float(z0), float(z1), turn]
+            start, travel, _, _, _, turn = swing  # (its heights: the ground's 0 m)
+            row += [1.0, *start.tolist(), *travel.tolist(), turn]
         else:
-            row += [0.0, *[0.0] * 7]
+            row += [0.0, *[0.0] * 5]
         self._constant_rows[k] = row
         return row
-
-    def _lift_off(self, k: int) -> Footstep:
-        """Where the swing foot of phase ``k``'s step lifted off."""
-        return _lift_off(self.phases, k)
 
 
 def _lift_off(phases: list[Phase], k: int) -> Footstep:

@@ -73,8 +73,8 @@ def swing_height(s, z0: float, z1: float, height: float, rise: float = 0.5,
 
     Args:
         s: Normalised swing phase, scalar or (n,); clipped to [0, 1].
-        z0: Height at lift-off [m], scalar or (n,).
-        z1: Height at landing [m], scalar or (n,).
+        z0: Height at lift-off [m].
+        z1: Height at landing [m].
         height: Apex clearance [m].
         rise: Fraction of the swing to the apex, in (0, 0.5].
         fall: Fraction of the swing from the apex down, in (0, 0.5].
@@ -83,7 +83,7 @@ def swing_height(s, z0: float, z1: float, height: float, rise: float = 0.5,
         Heights [m], the shape of ``s``.
     """
     phase = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
-    peak = np.maximum(z0, z1) + height  # (max(z0, z1) + height, per sample)
+    peak = max(z0, z1) + height
     rising = z0 + smoothstep(np.minimum(phase / rise, 1.0)) * (peak - z0)
     falling = peak + smoothstep(np.maximum((phase - (1.0 - fall)) / fall, 0.0)) * (z1 - peak)
     return np.where(phase <= rise, rising, falling)
