@@ -12,6 +12,10 @@ Run from the repository root (a few seconds):
         [--tile 0.25] [KEY=VALUE ...]
 """
 
+import harness  # noqa: F401  (pins NumPy's and OpenBLAS's kernels, as tmh does, before NumPy)
+
+# isort: split
+
 import argparse
 import sys
 import tempfile

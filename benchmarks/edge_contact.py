@@ -14,6 +14,10 @@ the repository root (a few seconds):
     python benchmarks/edge_contact.py
 """
 
+import harness  # noqa: F401  (pins NumPy's and OpenBLAS's kernels, as tmh does, before NumPy)
+
+# isort: split
+
 import collections
 
 import mujoco  # noqa: TID251 (a study of MuJoCo's colliders themselves, no robot glue)

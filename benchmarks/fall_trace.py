@@ -59,6 +59,10 @@ terrain run of Table 2):
     python benchmarks/fall_trace.py runs/terrain/<run> --rocking
 """
 
+import harness  # noqa: F401  (pins NumPy's and OpenBLAS's kernels, as tmh does, before NumPy)
+
+# isort: split
+
 import argparse
 from pathlib import Path
 

@@ -11,6 +11,10 @@ its share of the trial. Nested functions are each timed whole, so their shares
 overlap. Plain methods and functions only (not static or class methods).
 """
 
+import harness  # noqa: F401  (pins NumPy's and OpenBLAS's kernels, as tmh does, before NumPy)
+
+# isort: split
+
 import argparse
 import importlib
 import tempfile

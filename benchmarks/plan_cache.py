@@ -16,6 +16,10 @@ medians per cycle, their ratio, and the rows sampled per touchdown, and checks
 that both walks saw the same windows.
 """
 
+import harness  # noqa: F401  (pins NumPy's and OpenBLAS's kernels, as tmh does, before NumPy)
+
+# isort: split
+
 import argparse
 import statistics
 import time

@@ -21,6 +21,10 @@ after the options:
     python benchmarks/step_trace.py [--model lipm] [--edge 0.35] [KEY=VALUE ...]
 """
 
+import harness  # noqa: F401  (pins NumPy's and OpenBLAS's kernels, as tmh does, before NumPy)
+
+# isort: split
+
 import argparse
 import glob
 import sys
