@@ -30,6 +30,7 @@ from harness.run.humanoid_setup import build_setup
 from harness.run.plant import gait_plan, plant_binding, plant_model
 from harness.run.timing import PHYSICS, RECORDING, VISUALS, CycleClock
 from harness.run.trial import run_trial
+from walking.control.landing import QUINTIC_STAGE
 from walking.control.mpc import PlaneReferences, WalkingMpc
 from walking.control.qp import QPSOLVERS_PREFIX, available_solvers
 from walking.exceptions import SolverError
@@ -257,7 +258,8 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
     kin = setup.kinematics
     paths = {"IK": IK_STAGE.path(kin), "measurement": MEASURE_STAGE.path(kin, setup.mass_map),
              "IMU attitude": IMU_STAGE.path(kin), "F/T ZMP": ZMP_STAGE.path(),
-             "planned motion": MOTION_STAGE.path(), "foot damping": FOOT_DAMPING_STAGE.path()}
+             "planned motion": MOTION_STAGE.path(), "foot damping": FOOT_DAMPING_STAGE.path(),
+             "landing quintic": QUINTIC_STAGE.path()}
     with tempfile.TemporaryDirectory() as tmp:
         metrics, clock, trial_cpu, trial_wall = _timed_trial(short, Path(tmp) / "trial")
     simulated, n = metrics["simulated_s"], max(clock.cycles, 1)

@@ -25,11 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from walking.exceptions import ModelDefinitionError
+from walking.robot.compiled import CompiledStage
 
 _EXPONENTS = np.arange(6)
 _D1 = _EXPONENTS[1:]  # d/ds of s^k: k s^(k-1)
 _D2 = _EXPONENTS[2:] * (_EXPONENTS[2:] - 1)
 _BASIS = np.array([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])  # 10 s^3 - 15 s^4 + 6 s^5
+_POWERS = _EXPONENTS.astype(float)  # the kernel's exponents
 
 
 def min_jerk(state: np.ndarray, duration: float, times: np.ndarray, derivatives: bool = True
@@ -50,6 +52,17 @@ def min_jerk(state: np.ndarray, duration: float, times: np.ndarray, derivatives:
     """
     if not duration > 0:
         raise ModelDefinitionError(f"the landing must lie ahead, got {duration} s")
+    compiled = QUINTIC_STAGE()
+    if compiled is None:
+        return numpy_min_jerk(state, duration, times, derivatives)
+    state = np.ascontiguousarray(np.asarray(state, dtype=float)[:, :3])
+    times = np.ascontiguousarray(times, dtype=float)
+    return compiled[0](state, float(duration), times, derivatives, _POWERS)
+
+
+def numpy_min_jerk(state: np.ndarray, duration: float, times: np.ndarray,
+                   derivatives: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`min_jerk` in numpy (the reference of its kernel), ``duration`` > 0."""
     T = float(duration)
     t = np.asarray(times, dtype=float)
     s = np.clip(t / T, 0.0, 1.0)
@@ -81,6 +94,36 @@ def min_jerk(state: np.ndarray, duration: float, times: np.ndarray, derivatives:
         basis[:, j] = derivative @ _BASIS
     return free, basis
 
+
+def _load_kernel() -> tuple:
+    """The compiled quintic (importing it compiles it); no tables."""
+    from walking.control.landing_kernel import min_jerk_kernel
+    return (min_jerk_kernel,)
+
+
+def _same_as_numpy(compiled: tuple) -> bool:
+    """Whether the kernel gives :func:`numpy_min_jerk`'s arrays to the last bit on
+    400 random quintics: one to 80 samples (on the control grid and scattered,
+    some past the landing), with and without the derivatives."""
+    rng = np.random.default_rng(37)
+    for n in range(400):
+        size = 1 + n % 80
+        state = rng.normal(0.0, 1.0, (2, 3)) * (0.05, 0.5, 5.0)
+        duration = float(rng.uniform(0.02, 0.8))
+        times = (np.sort(rng.uniform(0.0, 1.0, size)) if n % 2
+                 else 0.02 * np.arange(size) + rng.uniform(0.0, 0.02))
+        for derivatives in (True, False):
+            expected = numpy_min_jerk(state, duration, times, derivatives)
+            got = compiled[0](np.ascontiguousarray(state), duration, times, derivatives,
+                              _POWERS)
+            if any(e.shape != g.shape or e.tobytes() != g.tobytes()
+                   for e, g in zip(expected, got, strict=True)):
+                return False
+    return True
+
+
+#: The landing quintic's choice of path (:mod:`walking.robot.compiled`).
+QUINTIC_STAGE = CompiledStage("landing quintic", _load_kernel, _same_as_numpy)
 
 @dataclass(frozen=True)
 class LandingDecision:

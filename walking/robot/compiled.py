@@ -24,7 +24,8 @@ _LOG = logging.getLogger(__name__)
 #: stage runs its numpy path), unset or ``1`` all, or a comma-separated list of
 #: these names, the only ones that may run compiled (``TMH_COMPILED=IK`` keeps the
 #: rest on numpy: how ``benchmarks/compiled_stages.py`` measures what each buys).
-STAGES = ("IK", "measurement", "IMU attitude", "F/T ZMP", "planned motion", "foot damping")
+STAGES = ("IK", "measurement", "IMU attitude", "F/T ZMP", "planned motion", "foot damping",
+          "landing quintic")
 
 
 def switched_on(name: str) -> bool:
