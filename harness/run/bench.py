@@ -36,6 +36,7 @@ from walking.control.qp import QPSOLVERS_PREFIX, available_solvers
 from walking.exceptions import SolverError
 from walking.framework import WalkingFramework
 from walking.robot.ankle_compliance import FOOT_DAMPING_STAGE
+from walking.robot.command import COMMAND_STAGE
 from walking.robot.frames import MEASURE_STAGE
 from walking.robot.ik import IK_STAGE
 from walking.robot.joint_control import MOTION_STAGE
@@ -259,7 +260,8 @@ def bench_humanoid(exp: Experiment, out: TextIO, seconds: float = 10.0) -> dict:
     paths = {"IK": IK_STAGE.path(kin), "measurement": MEASURE_STAGE.path(kin, setup.mass_map),
              "IMU attitude": IMU_STAGE.path(kin), "F/T ZMP": ZMP_STAGE.path(),
              "planned motion": MOTION_STAGE.path(), "foot damping": FOOT_DAMPING_STAGE.path(),
-             "landing quintic": QUINTIC_STAGE.path()}
+             "landing quintic": QUINTIC_STAGE.path(),
+             "command": COMMAND_STAGE.path(setup.mass_map)}
     with tempfile.TemporaryDirectory() as tmp:
         metrics, clock, trial_cpu, trial_wall = _timed_trial(short, Path(tmp) / "trial")
     simulated, n = metrics["simulated_s"], max(clock.cycles, 1)

@@ -26,6 +26,7 @@ import numpy as np
 from walking.models.linear_model import LinearModel, left_torso_right_jerks
 from walking.planar import rotate
 from walking.planning.gait import GaitPlan
+from walking.robot.compiled import CompiledStage
 from walking.robot.mass_map import MassMap
 from walking.state_machine import WalkState
 
@@ -114,7 +115,7 @@ class WaistFeetCommand:
         self.model, self.plan, self.map = model, plan, mass_map
         self._tau = dt * np.arange(1, substeps + 1) / substeps
         tau = self._tau[:, None]
-        self._powers = (tau, tau**2, tau**3)
+        self._powers = np.array([tau, tau**2, tau**3])[:, :, 0]  # (3, k)
         self._torso: np.ndarray | None = None
 
     def command(self, cycle) -> tuple[PoseTargets, np.ndarray]:
@@ -124,24 +125,96 @@ class WaistFeetCommand:
         jerk = cycle.first_input[:, ti]
         if self._torso is None:  # the first period starts from the estimate
             self._torso = state[:, 0].copy()
-        tau, tau2, tau3 = self._powers
-        torso = self._torso + (state[:, 1] * tau + state[:, 2] * tau2 / 2
-                               + jerk * tau3 / 6)  # (k, 2)
-        self._torso = torso[-1].copy()
         times = cycle.time + self._tau
         sample = self.plan.sample_feet(times)
-        feet = sample.feet.copy()
-        feet[:, :, :2] += cycle.correction.at(self._tau)  # where the MPC lands the swing
+        correction = cycle.correction.at(self._tau)  # where the MPC lands the swing
         yaws = sample.foot_yaws
-        cos_sin = np.cos(yaws), np.sin(yaws)
-        waist_yaw = np.arctan2(cos_sin[1].sum(-1), cos_sin[0].sum(-1))  # mean_yaw(yaws)
-        g = self.map.geometry
-        waist = np.empty((times.size, 3))
-        waist[:, :2] = torso - rotate(waist_yaw, self.map.torso_offset)
-        waist[:, 2] = g.waist_height
-        targets = PoseTargets(times, waist, waist_yaw,
-                              g.ankles_of_soles(feet, yaws, cos_sin), yaws,
-                              feet, sample.zmp, sample.state == _SINGLE_SUPPORT,
-                              sample.stance_side)
+        compiled = COMMAND_STAGE(self.map)
+        if compiled is None:
+            pose = numpy_pose_targets(self.map, self._torso, state, jerk, self._powers,
+                                      sample.feet, correction, yaws)
+        else:
+            kernel, table = compiled
+            pose = kernel(self._torso, np.ascontiguousarray(state), np.ascontiguousarray(jerk),
+                          self._powers, np.ascontiguousarray(sample.feet), correction,
+                          np.ascontiguousarray(yaws), table)
+        self._torso, waist, waist_yaw, ankles, soles = pose
+        targets = PoseTargets(times, waist, waist_yaw, ankles, yaws, soles, sample.zmp,
+                              sample.state == _SINGLE_SUPPORT, sample.stance_side)
         return targets, left_torso_right_jerks(self.model, cycle.first_input, cycle.stance)
 
+
+def numpy_pose_targets(mass_map: MassMap, torso0: np.ndarray, state: np.ndarray,
+                       jerk: np.ndarray, powers: np.ndarray, feet: np.ndarray,
+                       correction: np.ndarray, yaws: np.ndarray) -> tuple[np.ndarray, ...]:
+    """One period's targets from the torso mass's motion and the plan, with numpy (the
+    reference of :mod:`walking.robot.command_kernel`).
+
+    Args:
+        mass_map: Where the model's masses are on the robot.
+        torso0: The torso mass's target at the period's start (2,) [m].
+        state: Its ``(p, v, a)`` per plane (2, 3); ``jerk`` its jerk (2,).
+        powers: ``tau``, ``tau^2``, ``tau^3`` of the substeps (3, k) [s^i].
+        feet: The plan's sole centres (k, 2, 3) [m]; ``correction`` the swing
+            foot's from the plan (k, 2, 2) [m]; ``yaws`` the feet's headings (k, 2).
+
+    Returns:
+        The torso mass's position at the period's end (2,), the waist (k, 3), its
+        heading (k,), the ankles and the corrected sole centres (k, 2, 3).
+    """
+    tau, tau2, tau3 = (p[:, None] for p in powers)
+    torso = torso0 + (state[:, 1] * tau + state[:, 2] * tau2 / 2
+                      + jerk * tau3 / 6)  # (k, 2)
+    soles = feet.copy()
+    soles[:, :, :2] += correction
+    cos_sin = np.cos(yaws), np.sin(yaws)
+    waist_yaw = np.arctan2(cos_sin[1].sum(-1), cos_sin[0].sum(-1))  # mean_yaw(yaws)
+    g = mass_map.geometry
+    waist = np.empty((tau.size, 3))
+    waist[:, :2] = torso - rotate(waist_yaw, mass_map.torso_offset)
+    waist[:, 2] = g.waist_height
+    return (torso[-1].copy(), waist, waist_yaw, g.ankles_of_soles(soles, yaws, cos_sin),
+            soles)
+
+
+def command_table(mass_map: MassMap) -> np.ndarray:
+    """The kernel's figures of the robot (8,): the torso offset (2) [m], the waist's
+    and the ankle's heights [m], the sole offsets (left x, y, right x, y) [m]."""
+    g = mass_map.geometry
+    return np.array([*np.asarray(mass_map.torso_offset, dtype=float)[:2], g.waist_height,
+                     g.ankle_height, *np.asarray(g.sole_offsets, dtype=float).ravel()])
+
+
+def _load_kernel(mass_map: MassMap) -> tuple:
+    """The compiled targets and the robot's table (importing it compiles it)."""
+    from walking.robot.command_kernel import command_kernel
+    return command_kernel, command_table(mass_map)
+
+
+def _same_as_numpy(mass_map: MassMap, compiled: tuple) -> bool:
+    """Whether the kernel gives :func:`numpy_pose_targets`'s arrays to the last bit
+    on 300 random periods of the robot (one to five substeps; headings all round,
+    the feet's opposite at times; a swing correction or none)."""
+    kernel, table = compiled
+    rng = np.random.default_rng(43)
+    for n in range(300):
+        k = 1 + n % 5
+        tau = 0.02 * np.arange(1, k + 1) / k
+        powers = np.array([tau, tau**2, tau**3])
+        yaws = rng.uniform(-np.pi, np.pi, (k, 2))
+        if n % 7 == 0:
+            yaws[:, 1] = yaws[:, 0] + np.pi  # opposite: the mean's atan2 at 0 / 0
+        correction = rng.normal(0.0, 0.01, (k, 2, 2)) * (n % 2)
+        args = (rng.normal(0.0, 1.0, 2), rng.normal(0.0, 1.0, (2, 3)) * (1.0, 0.5, 5.0),
+                rng.normal(0.0, 100.0, 2), powers, rng.normal(0.0, 1.0, (k, 2, 3)),
+                correction, yaws)
+        expected = numpy_pose_targets(mass_map, *args)
+        got = kernel(*args, table)
+        if any(e.shape != g.shape or e.tobytes() != g.tobytes()
+               for e, g in zip(expected, got, strict=True)):
+            return False
+    return True
+
+
+#: The targets' choice of path per robot (:mod:`walking.robot.compiled`).
+COMMAND_STAGE = CompiledStage("command", _load_kernel, _same_as_numpy)

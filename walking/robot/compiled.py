@@ -25,7 +25,7 @@ _LOG = logging.getLogger(__name__)
 #: these names, the only ones that may run compiled (``TMH_COMPILED=IK`` keeps the
 #: rest on numpy: how ``benchmarks/compiled_stages.py`` measures what each buys).
 STAGES = ("IK", "measurement", "IMU attitude", "F/T ZMP", "planned motion", "foot damping",
-          "landing quintic")
+          "landing quintic", "command")
 
 
 def switched_on(name: str) -> bool:

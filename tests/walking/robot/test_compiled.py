@@ -51,7 +51,7 @@ def test_the_environment_switches_every_stage_off(monkeypatch):
 
 def test_the_environment_can_name_the_stages_that_run_compiled(monkeypatch):
     monkeypatch.setenv("TMH_COMPILED", "IK, measurement")
-    assert [switched_on(name) for name in STAGES] == [True, True, False, False, False, False, False]
+    assert [switched_on(name) for name in STAGES] == [True, True] + [False] * (len(STAGES) - 2)
     monkeypatch.setenv("TMH_COMPILED", "1")
     assert all(map(switched_on, STAGES))
     monkeypatch.setenv("TMH_COMPILED", "ik")  # names are the stages' own
