@@ -21,11 +21,13 @@ import copy
 import hashlib
 from collections import OrderedDict
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from harness.config.schedule import push_start
 from harness.config.schema import Experiment
 from harness.log.control_log import ControlLog
+from harness.log.humanoid_log import HumanoidLog
 from walking.planning.gait import GaitPlan
 from walking.sim.model_plant import Push
 
@@ -54,19 +56,33 @@ def snapshot_time(exp: Experiment, plan: GaitPlan) -> float:
 @dataclass
 class Prefix:
     """A trial kept at :func:`snapshot_time`: the rig, the observation it is at,
-    its log's state (without its file) and the records the log wrote."""
+    its log's state (without its file), the records the log wrote, and its plan
+    as built (which places a later trial's pushes: the rig's own plan has been
+    replanned since)."""
 
     rig: Any
     obs: Any
     log: ControlLog
     tape: list[tuple]
+    plan: GaitPlan
+
+    @staticmethod
+    def plan_as_built(rig: Any) -> GaitPlan:
+        """A copy of a rig's plan before its trial runs (the ``plan`` of
+        :meth:`take`)."""
+        return copy.deepcopy(rig.plan)
 
     @classmethod
-    def take(cls, rig: Any, obs: Any, log: ControlLog) -> "Prefix":
-        """A copy of the trial as it is (its log's records stop being kept)."""
+    def take(cls, rig: Any, obs: Any, log: ControlLog, plan: GaitPlan) -> "Prefix":
+        """A copy of the trial as it is (its log's records stop being kept), with
+        its plan as built (:meth:`plan_as_built`)."""
         tape = log.tape()
         no_file = {id(log._recorder): None}  # the file stays with the trial
-        return cls(*_copied(rig, obs, log, no_file), tape)
+        return cls(*_copied(rig, obs, log, no_file), tape, plan)
+
+    def open_log(self, exp: Experiment, path: Path) -> HumanoidLog:
+        """Trial ``exp``'s log file, which :meth:`resume` hands to the kept log."""
+        return HumanoidLog(exp, path)
 
     def resume(self, exp: Experiment, log: ControlLog, trial_pushes: tuple[Push, ...]
                ) -> tuple[Any, Any, ControlLog]:

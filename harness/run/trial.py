@@ -134,14 +134,16 @@ def run_trial(exp: Experiment, directory: Path, *,
     write_status(directory, "running")
     key = prefix_key(exp) if clock is None else None  # a bench times whole trials
     past = kept(key)
-    rig = make_rig(exp, clock)
+    # a trial that resumes a kept past goes on with a copy of its rig: none is built
+    rig = make_rig(exp, clock) if past is None else None
     clock = clock or NO_CLOCK
-    plan = rig.plan
+    plan = rig.plan if past is None else past.plan
     trial_pushes = pushes(exp, plan)
     push_events = PushEvents(trial_pushes)
     reason, fell_at, stopped = None, None, False
-    with rig.open_log(directory / "log.mcap") as log:
-        take_at = None
+    path = directory / "log.mcap"
+    with rig.open_log(path) if past is None else past.open_log(exp, path) as log:
+        take_at = built = None
         if past is not None:  # a kept trial's past, this trial's push and log
             rig, obs, log = past.resume(exp, log, trial_pushes)
             plan = rig.plan
@@ -149,6 +151,7 @@ def run_trial(exp: Experiment, directory: Path, *,
             if key is not None:
                 log.start_tape()
                 take_at = snapshot_time(exp, plan)
+                built = Prefix.plan_as_built(rig)
             obs = rig.reset(trial_pushes, log)
         clock.restart()
         looping.set()
@@ -157,7 +160,7 @@ def run_trial(exp: Experiment, directory: Path, *,
                 if take_at is not None and obs.time >= take_at - 1e-9:
                     take_at = None
                     try:  # an optimisation: a past that cannot be kept fails no trial
-                        keep(key, Prefix.take(rig, obs, log))
+                        keep(key, Prefix.take(rig, obs, log, built))
                     except Exception as error:
                         log.event(obs.time, f"past not kept for later trials: {error!r}",
                                   "warning")
