@@ -12,6 +12,7 @@ the plan frame for metrics (anchored at the true support ankle).
 Per-side arrays are ordered (left, right); positions are (x, y, z) [m].
 """
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -28,7 +29,7 @@ from walking.robot.sensors import zmp_from_wrenches
 def yaw_of(rotation: np.ndarray) -> float:
     """Heading [rad] of a frame's x axis projected on the ground."""
     R = np.asarray(rotation)
-    return float(np.arctan2(R[1, 0], R[0, 0]))
+    return math.atan2(R[1, 0], R[0, 0])  # libm's: NumPy's too, pinned (docs/speed.md)
 
 
 @dataclass(frozen=True)
@@ -145,7 +146,7 @@ def _compiled_measure(compiled: tuple, kin: RobotKinematics, joint_positions: np
     fk_ankles, fk_feet, ankles, feet, fts = legs_kernel(q, Rw, legs, indices)
     for i, leg in enumerate(kin.legs):  # what leg_fk would give the stabilizers
         keep_fk(leg, q[leg.indices].tobytes(), fk_ankles[i], fk_feet[i])
-    # NumPy's arctan2 (not libm's) between the kernels, as in numpy_measure
+    # the headings' arctan2 between the kernels, as in numpy_measure
     frame = PlanFrame.at_support(planned_ankle, planned_yaw, ankles[stance], feet[stance])
     waist, waist_rot, plan_ankles, plan_feet, plan_hips, plan_fts = plan_frame_kernel(
         frame.anchor, np.ascontiguousarray(frame.target), frame._turn, Rw, ankles, feet, fts,

@@ -20,6 +20,8 @@ missing, or where the environment sets ``TMH_COMPILED=0``. :func:`ik_path` says
 which one runs.
 """
 
+import math
+
 import numpy as np
 
 from walking.robot.command import PoseTargets
@@ -43,7 +45,7 @@ def roll_pitch(rotation: np.ndarray) -> tuple[float, float]:
     Turning the frame to its heading, ``rot_z(-yaw) @ R``, leaves its last row
     (the one they are read from) as it is, so it is read from ``R`` itself."""
     r20, r21, r22 = np.asarray(rotation, dtype=float)[2].tolist()
-    return float(np.arctan2(r21, r22)), float(-np.arcsin(min(max(r20, -1.0), 1.0)))
+    return math.atan2(r21, r22), -math.asin(min(max(r20, -1.0), 1.0))
 
 
 def joint_targets(kin: RobotKinematics, targets: PoseTargets, base: np.ndarray,

@@ -6,10 +6,10 @@ targets with numpy glue around the closed form
 that glue, not the arithmetic, is most of its cost. :func:`joint_targets_kernel`
 does the same operations in the same order as one loop over the substeps, so that
 its results are the numpy path's to the last bit: the closed form calls libm's
-``acos``, ``asin`` and ``atan2`` through Python's ``math``, as numba does (NumPy's
-own ``np.arctan2`` and ``np.arcsin`` are not libm's on this host, which is why
-:func:`walking.robot.ik.roll_pitch` stays outside), ``cos`` and ``sin`` are libm's
-either way, elementwise operations round alike, and each small product is rounded
+``acos``, ``asin`` and ``atan2`` through Python's ``math``, as numba does
+(:func:`walking.robot.ik.roll_pitch`, outside, does too: NumPy's own are libm's
+only where the harness pins NumPy's kernels, ``docs/speed.md``), ``cos`` and
+``sin`` are libm's either way, elementwise operations round alike, and each small product is rounded
 as NumPy rounds it on this host class (:mod:`walking.robot.kernel_ops`; a
 transposed matrix times a vector is a plain sum in order). :mod:`walking.robot.ik`
 checks the kernel against the numpy path on random cycles before it uses it, and

@@ -18,6 +18,7 @@ has no previous one: its velocities and accelerations are zero. Numpy, or
 compiled where that is bit for bit (:data:`MOTION_STAGE`).
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,11 +32,11 @@ def rotation_vector(R: np.ndarray) -> np.ndarray:
     R = np.asarray(R, dtype=float)
     M = R.tolist()  # on floats: numpy's scalars round alike and cost more
     cos = min(max((float(np.trace(R)) - 1.0) / 2.0, -1.0), 1.0)
-    angle = float(np.arccos(cos))
+    angle = math.acos(cos)
     w = np.array([M[2][1] - M[1][2], M[0][2] - M[2][0], M[1][0] - M[0][1]])
     if angle < 1e-9:
         return 0.5 * w
-    return angle / (2.0 * np.sin(angle)) * w
+    return angle / (2.0 * math.sin(angle)) * w
 
 
 @dataclass(frozen=True)
@@ -88,7 +89,7 @@ class PlannedMotion:
     def _update(self, waist: np.ndarray, waist_rotation: np.ndarray, q: np.ndarray,
                 kernels: tuple | None) -> MotionSample:
         """:meth:`update` with numpy (``kernels`` None, the reference) or through the
-        kernels (:mod:`walking.robot.motion_kernel`, NumPy's arccos between them,
+        kernels (:mod:`walking.robot.motion_kernel`, the angle's arccos between them,
         as :func:`rotation_vector` calls it)."""
         waist = np.asarray(waist, dtype=float)
         R = np.asarray(waist_rotation, dtype=float)
@@ -109,7 +110,7 @@ class PlannedMotion:
             previous = self._velocity
             velocity, acceleration, middle, q_middle, quat = motion_kernel(
                 np.ascontiguousarray(waist), np.ascontiguousarray(w0), M,
-                float(np.arccos(cos)), np.ascontiguousarray(q), np.ascontiguousarray(q0),
+                math.acos(cos), np.ascontiguousarray(q), np.ascontiguousarray(q0),
                 _NO_VELOCITY if previous is None else previous, previous is not None,
                 np.ascontiguousarray(R), self.dt)
         self._last, self._velocity = (waist, R, q), velocity

@@ -44,6 +44,7 @@ of the terrain. Numpy only. Per-foot arrays are (left, right); ankle angles are
 ``walking.robot.ankle_compliance``.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -189,7 +190,7 @@ class LandingCompliance:
                 t0, duration = self.plan.swing_window(phase)
                 s = (t - t0) / duration
                 if self.mode[i] in (_FREE, _RAMP):
-                    self.offsets[i] *= np.exp(-dt / st.release_s)
+                    self.offsets[i] *= math.exp(-dt / st.release_s)
                     self.mode[i] = _SOFT if s >= st.soften_at else _FREE
                     if self.mode[i] == _SOFT:
                         self.offsets[i] = 0.0

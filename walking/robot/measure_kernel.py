@@ -4,10 +4,11 @@
 and the ankle F/T readings into the plan frame with numpy glue around a few small
 products. The kernels here do the same operations in the same order, each small
 product rounded as NumPy rounds it on this host class (:mod:`walking.robot.kernel_ops`).
-The measurement calls NumPy's ``np.arctan2`` three times (the support foot's
-heading, the waist's and the feet's), and NumPy's is not libm's on this host
-(``docs/speed.md``, "The first compiled stage"), so the stage is three kernels with
-those calls between them, in :func:`walking.robot.frames.measure`:
+The measurement takes three headings with ``arctan2`` (the support foot's, the
+waist's and the feet's), between three kernels, in
+:func:`walking.robot.frames.measure` (written when NumPy's ``np.arctan2`` was
+taken not to be libm's; it is where the harness pins NumPy's kernels, and one
+kernel could now do all three: ``docs/speed.md``):
 
 1. :func:`legs_kernel`: both legs' forward kinematics, turned by the IMU's attitude;
 2. :func:`plan_frame_kernel`: the points and rotations carried into the plan frame;

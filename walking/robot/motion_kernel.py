@@ -3,9 +3,10 @@ compiled loops (numba), bit for bit.
 
 :meth:`walking.robot.joint_control.PlannedMotion.update` runs twice a control
 period (the commanded and the planned configuration, for the feed-forward) as
-numpy glue around one 3 x 3 product and NumPy's ``np.arccos``, which is not libm's
-on this host (``docs/speed.md``, "The first compiled stage"). So it is two kernels
-with that call between them: :func:`relative_cos` (the rotation between the two
+numpy glue around one 3 x 3 product and an ``arccos`` (libm's ``math.acos``, which
+NumPy's ``np.arccos`` is only where the harness pins NumPy's kernels:
+``docs/speed.md``). It is two kernels with that call between them (one could now
+do both): :func:`relative_cos` (the rotation between the two
 attitudes and its angle's cosine) and :func:`motion_kernel` (the rotation vector,
 the velocities and accelerations, the middle of the ramp and the attitude's
 quaternion). Each small product is rounded as NumPy rounds it here

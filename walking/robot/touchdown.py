@@ -35,6 +35,7 @@ on the robot's targets, after the model's command. Per-side arrays are ordered
 (left, right); heights are [m], times [s], forces [N].
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -91,7 +92,7 @@ class TerrainSettings:
 
 def _follow(value: float, goal: float, dt: float, tau: float) -> float:
     """One step of a first-order filter (exact for a constant ``goal``)."""
-    return goal if tau <= 0 else value + (1.0 - np.exp(-dt / tau)) * (goal - value)
+    return goal if tau <= 0 else value + (1.0 - math.exp(-dt / tau)) * (goal - value)
 
 
 class TerrainAdaptation:
