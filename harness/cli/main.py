@@ -216,6 +216,37 @@ def baseline(
 
 
 @app.command()
+def prune(
+    runs: Annotated[Path, typer.Option(help="Root directory of the runs.")] = Path("runs"),
+    keep: Annotated[int, typer.Option(
+        min=0, help="Run directories kept per experiment, newest first.")] = 1,
+    yes: Annotated[bool, typer.Option(help="Remove them (without: only say what).")] = False,
+) -> None:
+    """Remove old run directories and the store trials no kept run lists (a code
+    change leaves every earlier trial unused); without --yes only say what would go.
+
+    Kept: per experiment the newest --keep run directories and every run of this
+    code, the trials they list, and trials running or changed in the last hour."""
+    from harness.run.prune import prune as remove
+    from harness.run.prune import prune_plan
+
+    if not runs.is_dir():
+        _fail(f"--runs {runs}: not a directory")
+    plan = prune_plan(runs, keep)
+    gigabytes = plan.size_bytes / 1e9
+    summary = (f"{len(plan.runs)} run directories and {len(plan.trials)} store trials "
+               f"({gigabytes:.2f} GB); keeping {plan.kept_runs} run directories and "
+               f"{plan.kept_trials} store trials")
+    if not yes:
+        for path in plan.runs:
+            typer.echo(f"would remove {path}")
+        typer.echo(f"would remove {summary}; run with --yes to remove them")
+        return
+    remove(plan)
+    typer.echo(f"removed {summary}")
+
+
+@app.command()
 def compare(
     run_dirs: Annotated[list[Path], typer.Argument(help="Run directories to check.")],
     baseline: Annotated[Path, typer.Option(help="Stored baseline.")] = Path("reports/baseline"),
