@@ -80,7 +80,8 @@ class Prefix:
         no_file = {id(log._recorder): None}  # the file stays with the trial
         return cls(*_copied(rig, obs, log, no_file), tape, plan)
 
-    def open_log(self, exp: Experiment, path: Path) -> HumanoidLog:
+    @staticmethod
+    def open_log(exp: Experiment, path: Path) -> HumanoidLog:
         """Trial ``exp``'s log file, which :meth:`resume` hands to the kept log."""
         return HumanoidLog(exp, path)
 

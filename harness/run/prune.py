@@ -113,7 +113,7 @@ def prune_plan(root: Path, keep: int = 1) -> PrunePlan:
         for k, run in enumerate(runs):
             newest = k >= len(runs) - keep
             (kept if newest or _of_this_code(run, fingerprint) else remove).append(run)
-    listed = set().union(*map(_listed_trials, kept)) if kept else set()
+    listed = set().union(*map(_listed_trials, kept))
     store = root / STORE_DIR
     now = time.time()
     trials, kept_trials = [], 0

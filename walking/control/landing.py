@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from walking.exceptions import ModelDefinitionError
-from walking.robot.compiled import CompiledStage
+from walking.robot.compiled import CompiledStage, same_bits
 
 _EXPONENTS = np.arange(6)
 _D1 = _EXPONENTS[1:]  # d/ds of s^k: k s^(k-1)
@@ -114,16 +114,15 @@ def _same_as_numpy(compiled: tuple) -> bool:
                  else 0.02 * np.arange(size) + rng.uniform(0.0, 0.02))
         for derivatives in (True, False):
             expected = numpy_min_jerk(state, duration, times, derivatives)
-            got = compiled[0](np.ascontiguousarray(state), duration, times, derivatives,
-                              _POWERS)
-            if any(e.shape != g.shape or e.tobytes() != g.tobytes()
-                   for e, g in zip(expected, got, strict=True)):
+            got = compiled[0](state, duration, times, derivatives, _POWERS)
+            if not same_bits(expected, got):
                 return False
     return True
 
 
 #: The landing quintic's choice of path (:mod:`walking.robot.compiled`).
 QUINTIC_STAGE = CompiledStage("landing quintic", _load_kernel, _same_as_numpy)
+
 
 @dataclass(frozen=True)
 class LandingDecision:

@@ -26,7 +26,7 @@ import numpy as np
 from walking.models.linear_model import LinearModel, left_torso_right_jerks
 from walking.planar import rotate
 from walking.planning.gait import GaitPlan
-from walking.robot.compiled import CompiledStage
+from walking.robot.compiled import CompiledStage, same_bits
 from walking.robot.mass_map import MassMap
 from walking.state_machine import WalkState
 
@@ -208,10 +208,7 @@ def _same_as_numpy(mass_map: MassMap, compiled: tuple) -> bool:
         args = (rng.normal(0.0, 1.0, 2), rng.normal(0.0, 1.0, (2, 3)) * (1.0, 0.5, 5.0),
                 rng.normal(0.0, 100.0, 2), powers, rng.normal(0.0, 1.0, (k, 2, 3)),
                 correction, yaws)
-        expected = numpy_pose_targets(mass_map, *args)
-        got = kernel(*args, table)
-        if any(e.shape != g.shape or e.tobytes() != g.tobytes()
-               for e, g in zip(expected, got, strict=True)):
+        if not same_bits(numpy_pose_targets(mass_map, *args), kernel(*args, table)):
             return False
     return True
 

@@ -44,6 +44,13 @@ def switched_on(name: str) -> bool:
     return name in names
 
 
+def same_bits(expected: tuple, got: tuple) -> bool:
+    """Whether two tuples of arrays have the same shapes and bytes, array by array
+    (a stage's check of its kernels' results against its numpy path's)."""
+    return all(e.shape == g.shape and e.tobytes() == g.tobytes()
+               for e, g in zip(expected, got, strict=True))
+
+
 class CompiledStage:
     """One stage's choice between its kernels and its numpy path, per robot.
 
